@@ -1,0 +1,156 @@
+//! The `illume` command line.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand};
+use illume::render::Renderer;
+use illume::{Frequency, RenderOptions, Scene};
+
+/// illume — a CPU software rasterizer for the classic illumination models.
+#[derive(Parser, Debug)]
+#[command(name = "illume", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Render an OBJ mesh (in the peers' common scene), a TOML scene file, or the built-in
+    /// showcase to a PNG.
+    Render(RenderArgs),
+}
+
+/// Arguments of `illume render`.
+#[derive(Args, Debug)]
+struct RenderArgs {
+    /// An `.obj` mesh (rendered in the common scene: camera fitted to its bounding sphere,
+    /// one white directional light) or a `.toml` scene file. Without it, the built-in showcase.
+    input: Option<PathBuf>,
+    /// Output PNG file.
+    #[arg(short, long, default_value = "illume.png")]
+    output: PathBuf,
+    /// Image size as WIDTHxHEIGHT (default: the scene's size, else 800x600).
+    #[arg(long, value_parser = parse_size)]
+    size: Option<(u32, u32)>,
+    /// Shading frequency for every object: flat (per face), gouraud (per vertex),
+    /// phong (per fragment). Default: as the scene says (phong for OBJ files).
+    #[arg(long)]
+    shading: Option<Frequency>,
+    /// Worker threads (default: one per core). Pixels are identical for any count.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Write linear RGB values unencoded instead of sRGB.
+    #[arg(long)]
+    linear: bool,
+    /// Render this many timed frames after two warm-up frames (for --stats).
+    #[arg(long, default_value_t = 1)]
+    frames: usize,
+    /// Print one JSON line with the median frame time, its breakdown and the counters.
+    #[arg(long)]
+    stats: bool,
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("expected WIDTHxHEIGHT, got {s:?}"))?;
+    let p = |v: &str| {
+        v.trim()
+            .parse::<u32>()
+            .map_err(|_| format!("bad number {v:?} in size {s:?}"))
+    };
+    Ok((p(w)?, p(h)?))
+}
+
+/// Runs the command line; the error is printed by `main`.
+pub fn run() -> Result<(), String> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Render(a) => render(a),
+    }
+}
+
+fn render(a: RenderArgs) -> Result<(), String> {
+    let threads = a.threads.unwrap_or(0);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| format!("cannot start {threads} threads: {e}"))?;
+    pool.install(|| render_in_pool(&a))
+}
+
+fn render_in_pool(a: &RenderArgs) -> Result<(), String> {
+    if a.frames == 0 {
+        return Err("--frames must be at least 1".into());
+    }
+    let scene = match &a.input {
+        Some(p) => Scene::load(p).map_err(|e| e.to_string())?,
+        None => Scene::showcase(),
+    };
+    let (width, height) = a.size.or(scene.size).unwrap_or((800, 600));
+    let opts = RenderOptions {
+        width,
+        height,
+        shading: a.shading,
+    };
+    let mut r = Renderer::new(&scene, &opts).map_err(|e| e.to_string())?;
+    let warmup = if a.frames > 1 || a.stats { 2 } else { 0 };
+    for _ in 0..warmup {
+        r.frame();
+    }
+    let mut frames: Vec<_> = (0..a.frames).map(|_| r.frame()).collect();
+    let t = illume::pipeline::Instant::now();
+    let image = r.image();
+    let rgb = image.to_rgb8(a.linear);
+    let png = illume::output::encode_png(width, height, &rgb, &a.output).map_err(|e| e.to_string())?;
+    let encode_ms = t.elapsed().as_secs_f64() * 1e3;
+    illume::output::write_atomic(&a.output, &png).map_err(|e| e.to_string())?;
+    if a.stats {
+        frames.sort_by(|x, y| x.frame_ms.total_cmp(&y.frame_ms));
+        let median = frames[frames.len() / 2];
+        let threads = rayon::current_num_threads();
+        let line = serde_json_line(&median, encode_ms, threads, a, width, height);
+        println!("{line}");
+    }
+    Ok(())
+}
+
+fn serde_json_line(
+    s: &illume::FrameStats,
+    encode_ms: f64,
+    threads: usize,
+    a: &RenderArgs,
+    width: u32,
+    height: u32,
+) -> String {
+    let d = &s.draw;
+    format!(
+        concat!(
+            "{{\"input\":{:?},\"size\":[{},{}],\"shading\":{:?},\"threads\":{},\"frames\":{},",
+            "\"median_frame_ms\":{:.3},\"clear_ms\":{:.3},\"vertex_ms\":{:.3},\"clip_setup_ms\":{:.3},",
+            "\"bin_ms\":{:.3},\"raster_shade_ms\":{:.3},\"encode_ms\":{:.3},",
+            "\"triangles_in\":{},\"culled\":{},\"clipped\":{},\"fragments_shaded\":{}}}"
+        ),
+        a.input
+            .as_ref()
+            .map(|p| p.display().to_string())
+            .unwrap_or_else(|| "showcase".into()),
+        width,
+        height,
+        a.shading.map(|f| f.name()).unwrap_or("scene"),
+        threads,
+        a.frames,
+        s.frame_ms,
+        s.clear_ms,
+        d.vertex_ms,
+        d.setup_ms,
+        d.bin_ms,
+        d.raster_ms,
+        encode_ms,
+        d.triangles_in,
+        d.culled,
+        d.clipped,
+        d.fragments_shaded
+    )
+}

@@ -1,0 +1,41 @@
+//! # illume
+//!
+//! A CPU software rasterizer that renders triangle meshes under the classic illumination
+//! models (Phong, Blinn–Phong, Cook–Torrance; point, directional, Warn spot and area lights)
+//! and shades them per face (`flat`), per vertex (`gouraud`) or per fragment (`phong`).
+//!
+//! The pipeline runs one way, one stage a module:
+//! [`scene`] (camera, meshes, OBJ/MTL, scene files) → [`pipeline`] (vertex stage, clipping,
+//! fixed-point triangle setup, tile binning, tile rasterization with an f32 z-buffer) →
+//! [`shading`] (the [`Shader`] trait and the three frequencies) using [`light`] + [`brdf`]
+//! through [`illumination::shade`] → [`output`] (sRGB encoding, PNG).
+//!
+//! ```no_run
+//! use illume::{Scene, Frequency, RenderOptions};
+//! let scene = Scene::showcase();
+//! let image = illume::render(&scene, &RenderOptions { width: 640, height: 480, ..Default::default() })
+//!     .expect("render");
+//! image.save_png("showcase.png", false).expect("write");
+//! # let _ = Frequency::Phong;
+//! ```
+#![warn(missing_docs)]
+#![forbid(unsafe_code)]
+
+pub mod brdf;
+pub mod error;
+pub mod illumination;
+pub mod light;
+pub mod output;
+pub mod pipeline;
+pub mod render;
+pub mod scene;
+pub mod shading;
+
+pub use brdf::{Material, Reflection};
+pub use error::Error;
+pub use light::{Light, Lighting};
+pub use output::Image;
+pub use pipeline::{Framebuffer, RasterState};
+pub use render::{render, render_frame, FrameStats, RenderOptions};
+pub use scene::{Camera, Mesh, Object, Scene};
+pub use shading::{Frequency, Shader, Varyings};

@@ -1,0 +1,89 @@
+//! Resolve and encode: linear RGB → 8-bit sRGB (or linear) → PNG, written atomically.
+
+mod png;
+
+pub use png::{encode_png, write_atomic};
+
+use glam::Vec3;
+
+/// sRGB transfer function (IEC 61966-2-1) for one linear channel in [0, 1].
+#[inline]
+pub fn linear_to_srgb(c: f32) -> f32 {
+    let c = c.clamp(0.0, 1.0);
+    if c <= 0.003_130_8 {
+        12.92 * c
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// Inverse of [`linear_to_srgb`].
+#[inline]
+pub fn srgb_to_linear(c: f32) -> f32 {
+    let c = c.clamp(0.0, 1.0);
+    if c <= 0.040_45 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// Quantises a [0, 1] value to 8 bits, rounding to nearest.
+#[inline]
+pub fn to_u8(c: f32) -> u8 {
+    (c.clamp(0.0, 1.0) * 255.0 + 0.5) as u8
+}
+
+/// A rendered image: linear RGB, row-major, row 0 at the top.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Image {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// `width × height` linear RGB values (unclamped).
+    pub pixels: Vec<Vec3>,
+}
+
+impl Image {
+    /// Linear value at (x, y).
+    pub fn get(&self, x: u32, y: u32) -> Vec3 {
+        self.pixels[(y * self.width + x) as usize]
+    }
+
+    /// 8-bit RGB bytes: sRGB-encoded, or the linear values unencoded when `linear`.
+    pub fn to_rgb8(&self, linear: bool) -> Vec<u8> {
+        let mut out = Vec::with_capacity(self.pixels.len() * 3);
+        for p in &self.pixels {
+            for c in p.to_array() {
+                out.push(to_u8(if linear { c } else { linear_to_srgb(c) }));
+            }
+        }
+        out
+    }
+
+    /// Writes a PNG (sRGB unless `linear`) via a temporary file renamed into place, so a
+    /// failure never leaves a partial file behind.
+    pub fn save_png(&self, path: impl AsRef<std::path::Path>, linear: bool) -> crate::error::Result<()> {
+        let path = path.as_ref();
+        let bytes = encode_png(self.width, self.height, &self.to_rgb8(linear), path)?;
+        write_atomic(path, &bytes)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn srgb_round_trip_and_anchors() {
+        assert_eq!(linear_to_srgb(0.0), 0.0);
+        assert!((linear_to_srgb(1.0) - 1.0).abs() < 1e-6);
+        // 18 % grey encodes to about 46 % (IEC 61966-2-1).
+        assert!((linear_to_srgb(0.18) - 0.4614).abs() < 1e-3);
+        for i in 0..=255 {
+            let c = i as f32 / 255.0;
+            assert_eq!(to_u8(linear_to_srgb(srgb_to_linear(c))), i as u8);
+        }
+    }
+}

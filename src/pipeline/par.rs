@@ -1,0 +1,58 @@
+//! The only place that knows whether rayon is there: with the `parallel` feature these run on
+//! the current rayon pool, without it (the WebAssembly build) they run in order on one thread.
+//! Results never depend on the thread count: outputs are collected in index order.
+
+#[cfg(feature = "parallel")]
+use rayon::prelude::*;
+
+/// `(0..n).map(f).collect()`, in parallel when enabled.
+pub fn map<T: Send, F: Fn(usize) -> T + Sync + Send>(n: usize, f: F) -> Vec<T> {
+    #[cfg(feature = "parallel")]
+    {
+        (0..n).into_par_iter().map(f).collect()
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        (0..n).map(f).collect()
+    }
+}
+
+/// Calls `f(i, a_chunk, b_chunk)` for the i-th pair of equally sized chunks of `a` and `b`.
+pub fn for_each_chunk2<A: Send, B: Send, R: Send, F>(
+    a: &mut [A],
+    b: &mut [B],
+    chunk: usize,
+    f: F,
+) -> Vec<R>
+where
+    F: Fn(usize, &mut [A], &mut [B]) -> R + Sync + Send,
+{
+    #[cfg(feature = "parallel")]
+    {
+        a.par_chunks_mut(chunk)
+            .zip(b.par_chunks_mut(chunk))
+            .enumerate()
+            .map(|(i, (a, b))| f(i, a, b))
+            .collect()
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        a.chunks_mut(chunk)
+            .zip(b.chunks_mut(chunk))
+            .enumerate()
+            .map(|(i, (a, b))| f(i, a, b))
+            .collect()
+    }
+}
+
+/// Number of worker threads available to [`map`].
+pub fn threads() -> usize {
+    #[cfg(feature = "parallel")]
+    {
+        rayon::current_num_threads()
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        1
+    }
+}

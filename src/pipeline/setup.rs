@@ -1,0 +1,181 @@
+//! Triangle setup in fixed point: snap to a 1/256-pixel grid, orient, cull, and build the three
+//! integer edge functions with the top-left fill rule.
+//!
+//! Conventions (Direct3D 10+ rasterization rules): image row 0 is at the top, pixel (x, y)
+//! is sampled at its centre (x + 0.5, y + 0.5), coordinates carry [`SUBPIXEL_BITS`] = 8
+//! fractional bits, and a sample exactly on an edge belongs to the triangle only when that
+//! edge is a *top* edge (horizontal, interior below) or a *left* edge.
+
+use glam::Vec4;
+
+/// Fractional bits of the snapped vertex coordinates.
+pub const SUBPIXEL_BITS: u32 = 8;
+/// One pixel in fixed-point units.
+pub const ONE: i64 = 1 << SUBPIXEL_BITS;
+/// Offset from a pixel's corner to its sample point (the centre).
+pub const HALF: i64 = ONE / 2;
+
+/// Which faces to discard.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CullMode {
+    /// Keep every triangle.
+    None,
+    /// Discard triangles whose vertices appear clockwise on screen (back faces).
+    #[default]
+    Back,
+    /// Discard front faces.
+    Front,
+}
+
+/// An edge function `E(x, y) = a·x + b·y + c` over fixed-point sample coordinates, positive
+/// inside. A sample is covered when `E ≥ bias` (bias 0 on top/left edges, 1 otherwise).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Edge {
+    /// ∂E/∂x per fixed-point unit.
+    pub a: i64,
+    /// ∂E/∂y per fixed-point unit.
+    pub b: i64,
+    /// Constant term.
+    pub c: i64,
+    /// 0 for a top or left edge, 1 otherwise.
+    pub bias: i64,
+}
+
+impl Edge {
+    /// The edge from `p` to `q` (fixed point), interior on its left in y-down coordinates.
+    #[inline]
+    pub fn new(p: [i64; 2], q: [i64; 2]) -> Edge {
+        let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
+        let a = -dy;
+        let b = dx;
+        let c = dy * p[0] - dx * p[1];
+        // With the interior on the positive side, ∇E = (−dy, dx): a left edge has the
+        // interior to its right (∇E.x > 0, dy < 0); a top edge is horizontal with the
+        // interior below (dy = 0, dx > 0).
+        let top_left = dy < 0 || (dy == 0 && dx > 0);
+        Edge {
+            a,
+            b,
+            c,
+            bias: if top_left { 0 } else { 1 },
+        }
+    }
+
+    /// E at fixed-point coordinates.
+    #[inline(always)]
+    pub fn eval(&self, x: i64, y: i64) -> i64 {
+        self.a * x + self.b * y + self.c
+    }
+}
+
+/// A triangle ready to rasterize.
+#[derive(Clone, Copy, Debug)]
+pub struct Triangle<V, F> {
+    /// Edges opposite vertex 0, 1, 2 (so `E_i / area` is the barycentric weight of vertex i).
+    pub edges: [Edge; 3],
+    /// Inclusive pixel bounding box of the covered samples, clamped to the viewport.
+    pub min: [i32; 2],
+    /// Inclusive upper corner.
+    pub max: [i32; 2],
+    /// z/w at the vertices (screen-space linear).
+    pub z: [f32; 3],
+    /// 1/w at the vertices, for perspective-correct weights.
+    pub inv_w: [f32; 3],
+    /// 1 / (2·area) in fixed-point units².
+    pub inv_area: f32,
+    /// Vertex varyings.
+    pub var: [V; 3],
+    /// Per-face value (flat shading).
+    pub face: F,
+}
+
+/// Outcome of setting up one triangle.
+pub enum Setup<V, F> {
+    /// Ready to bin.
+    Ready(Triangle<V, F>),
+    /// Zero area after snapping, or no covered sample inside the viewport.
+    Empty,
+    /// Discarded by the cull mode.
+    Culled,
+}
+
+/// Projects clip-space positions (w > 0), snaps them and builds the triangle.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn setup<V: Copy, F: Copy>(
+    pos: [Vec4; 3],
+    var: [V; 3],
+    face: F,
+    width: u32,
+    height: u32,
+    cull: CullMode,
+) -> Setup<V, F> {
+    let (w, h) = (width as f32, height as f32);
+    let mut p = [[0i64; 2]; 3];
+    let mut z = [0f32; 3];
+    let mut inv_w = [0f32; 3];
+    for i in 0..3 {
+        let iw = 1.0 / pos[i].w;
+        let (nx, ny) = (pos[i].x * iw, pos[i].y * iw);
+        let sx = (nx * 0.5 + 0.5) * w;
+        let sy = (0.5 - ny * 0.5) * h;
+        p[i] = [
+            (sx * ONE as f32).round() as i64,
+            (sy * ONE as f32).round() as i64,
+        ];
+        z[i] = pos[i].z * iw;
+        inv_w[i] = iw;
+    }
+    // Twice the signed area; negative for counter-clockwise-in-NDC (front) faces, since the
+    // y axis flips between NDC and the image.
+    let area = Edge::new(p[0], p[1]).eval(p[2][0], p[2][1]);
+    if area == 0 {
+        return Setup::Empty;
+    }
+    let front = area < 0;
+    match cull {
+        CullMode::Back if !front => return Setup::Culled,
+        CullMode::Front if front => return Setup::Culled,
+        _ => {}
+    }
+    let mut var = var;
+    let area = if front {
+        p.swap(1, 2);
+        z.swap(1, 2);
+        inv_w.swap(1, 2);
+        var.swap(1, 2);
+        -area
+    } else {
+        area
+    };
+    // Covered samples lie at k·ONE + HALF; the bounding box of those inside the vertex hull.
+    let lo_x = p.iter().map(|v| v[0]).min().unwrap();
+    let hi_x = p.iter().map(|v| v[0]).max().unwrap();
+    let lo_y = p.iter().map(|v| v[1]).min().unwrap();
+    let hi_y = p.iter().map(|v| v[1]).max().unwrap();
+    let first = |lo: i64| (lo - HALF + ONE - 1).div_euclid(ONE);
+    let last = |hi: i64| (hi - HALF).div_euclid(ONE);
+    let min = [first(lo_x).max(0), first(lo_y).max(0)];
+    let max = [
+        last(hi_x).min(width as i64 - 1),
+        last(hi_y).min(height as i64 - 1),
+    ];
+    if min[0] > max[0] || min[1] > max[1] {
+        return Setup::Empty;
+    }
+    Setup::Ready(Triangle {
+        edges: [
+            Edge::new(p[1], p[2]),
+            Edge::new(p[2], p[0]),
+            Edge::new(p[0], p[1]),
+        ],
+        min: [min[0] as i32, min[1] as i32],
+        max: [max[0] as i32, max[1] as i32],
+        z,
+        inv_w,
+        inv_area: 1.0 / area as f32,
+        var,
+        face,
+    })
+}

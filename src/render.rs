@@ -1,0 +1,159 @@
+//! Rendering a [`Scene`]: prepare world-space geometry once, then draw frames.
+
+use glam::Mat4;
+use serde::Serialize;
+
+use crate::error::Result;
+use crate::output::Image;
+use crate::pipeline::{draw, DrawStats, Framebuffer, Instant, RasterState};
+use crate::scene::{Mesh, Scene};
+use crate::shading::{FlatShader, Frequency, GouraudShader, PhongShader, SurfaceInputs};
+
+/// Size and overrides for a render.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RenderOptions {
+    /// Image width (default 800).
+    pub width: u32,
+    /// Image height (default 600).
+    pub height: u32,
+    /// Use this frequency for every object, overriding scene and objects.
+    pub shading: Option<Frequency>,
+}
+
+impl Default for RenderOptions {
+    fn default() -> Self {
+        RenderOptions {
+            width: 800,
+            height: 600,
+            shading: None,
+        }
+    }
+}
+
+/// Counters and times of one frame (milliseconds).
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+pub struct FrameStats {
+    /// Clear of colour and depth.
+    pub clear_ms: f64,
+    /// Summed over the frame's draws.
+    #[serde(flatten)]
+    pub draw: DrawStats,
+    /// Whole frame (clear + draws).
+    pub frame_ms: f64,
+}
+
+/// A scene prepared for repeated frames: world-space meshes and a framebuffer.
+pub struct Renderer<'s> {
+    scene: &'s Scene,
+    world: Vec<Mesh>,
+    frequencies: Vec<Frequency>,
+    fb: Framebuffer,
+    view_proj: Mat4,
+}
+
+impl<'s> Renderer<'s> {
+    /// Validates the scene, refuses bad sizes before allocating, transforms meshes to world space.
+    pub fn new(scene: &'s Scene, opts: &RenderOptions) -> Result<Self> {
+        crate::pipeline::check_size(opts.width, opts.height)?;
+        scene.validate()?;
+        let fb = Framebuffer::new(opts.width, opts.height)?;
+        let aspect = opts.width as f32 / opts.height as f32;
+        let view_proj = scene.camera.projection(aspect) * scene.camera.view();
+        let world = scene
+            .objects
+            .iter()
+            .map(|o| {
+                if o.transform == Mat4::IDENTITY {
+                    (*o.mesh).clone()
+                } else {
+                    o.mesh.transformed(o.transform)
+                }
+            })
+            .collect();
+        let frequencies = scene
+            .objects
+            .iter()
+            .map(|o| opts.shading.or(o.shading).unwrap_or(scene.shading))
+            .collect();
+        Ok(Renderer {
+            scene,
+            world,
+            frequencies,
+            fb,
+            view_proj,
+        })
+    }
+
+    /// Renders one frame into the framebuffer.
+    pub fn frame(&mut self) -> FrameStats {
+        let t0 = Instant::now();
+        self.fb.clear(self.scene.background);
+        let t1 = Instant::now();
+        let state = RasterState {
+            cull: self.scene.cull,
+            ..Default::default()
+        };
+        let mut stats = FrameStats {
+            clear_ms: (t1 - t0).as_secs_f64() * 1e3,
+            ..Default::default()
+        };
+        for ((obj, mesh), &freq) in self
+            .scene
+            .objects
+            .iter()
+            .zip(&self.world)
+            .zip(&self.frequencies)
+        {
+            let inputs = SurfaceInputs {
+                positions: &mesh.positions,
+                normals: &mesh.normals,
+                material: &obj.material,
+                lighting: &self.scene.lighting,
+                camera: &self.scene.camera,
+                view_proj: self.view_proj,
+            };
+            let n = mesh.positions.len();
+            let s = match freq {
+                Frequency::Flat => draw(&mut self.fb, &FlatShader(inputs), n, &mesh.indices, &state),
+                Frequency::Gouraud => {
+                    draw(&mut self.fb, &GouraudShader(inputs), n, &mesh.indices, &state)
+                }
+                Frequency::Phong => {
+                    draw(&mut self.fb, &PhongShader(inputs), n, &mesh.indices, &state)
+                }
+            };
+            stats.draw.add(&s);
+        }
+        stats.frame_ms = t0.elapsed().as_secs_f64() * 1e3;
+        stats
+    }
+
+    /// The framebuffer as a linear image.
+    pub fn image(&self) -> Image {
+        Image {
+            width: self.fb.width(),
+            height: self.fb.height(),
+            pixels: self.fb.to_rows(),
+        }
+    }
+
+    /// The framebuffer.
+    pub fn framebuffer(&self) -> &Framebuffer {
+        &self.fb
+    }
+}
+
+/// Renders one frame of `scene`.
+pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<Image> {
+    let mut r = Renderer::new(scene, opts)?;
+    r.frame();
+    Ok(r.image())
+}
+
+/// Renders one frame and returns it with its statistics.
+pub fn render_frame(scene: &Scene, opts: &RenderOptions) -> Result<(Image, FrameStats)> {
+    let mut r = Renderer::new(scene, opts)?;
+    let s = r.frame();
+    Ok((r.image(), s))
+}
+

@@ -1,0 +1,278 @@
+//! Wavefront OBJ + MTL through `tobj` (triangulated, single index), with errors that name the
+//! file and, where it can be found, the line.
+//!
+//! MTL → Phong: `Ka` → ka, `Kd` → kd, `Ks` → ks, `Ns` → n; `illum 0` is an unlit constant
+//! colour (Kd). Missing normals are generated (area-weighted, see
+//! [`Mesh::compute_smooth_normals`]).
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use glam::{Mat4, Vec2, Vec3};
+
+use super::{mesh::Mesh, Object};
+use crate::brdf::Material;
+use crate::error::{Error, Result};
+
+/// The material used where an OBJ has none: the peers' common scene (ka 0.1, kd 0.7, ks 0.5, n 32).
+pub fn default_material() -> Material {
+    Material::phong(Vec3::splat(0.1), Vec3::splat(0.7), Vec3::splat(0.5), 32.0)
+}
+
+fn options() -> tobj::LoadOptions {
+    tobj::LoadOptions {
+        triangulate: true,
+        single_index: true,
+        ignore_points: true,
+        ignore_lines: true,
+        ..Default::default()
+    }
+}
+
+/// Loads an OBJ file (and the MTL files it names, relative to it) as one object per OBJ
+/// object/group. `flat` de-indexes the meshes so every face carries its own normal.
+pub fn load_obj_file(path: &Path, flat: bool) -> Result<Vec<Object>> {
+    let bytes = std::fs::read(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    load_obj_bytes(path, &bytes, flat, |name| {
+        let p = dir.join(name);
+        std::fs::read(&p).map_err(|e| format!("{}: {e}", p.display()))
+    })
+}
+
+/// Loads an OBJ from memory; `read_mtl` fetches an MTL file by the name the OBJ gives
+/// (return `Err(message)` when it cannot). `path` names the source in error messages.
+pub fn load_obj_bytes(
+    path: &Path,
+    bytes: &[u8],
+    flat: bool,
+    read_mtl: impl Fn(&Path) -> std::result::Result<Vec<u8>, String>,
+) -> Result<Vec<Object>> {
+    let parse_err = |line: Option<usize>, message: String| Error::Parse {
+        path: path.to_path_buf(),
+        line,
+        message,
+    };
+    let text = String::from_utf8_lossy(bytes);
+    let mtl_error: std::cell::RefCell<Option<String>> = Default::default();
+    let mut reader = std::io::Cursor::new(bytes);
+    let result = tobj::load_obj_buf(&mut reader, &options(), |p| {
+        let data = match read_mtl(p) {
+            Ok(d) => d,
+            Err(e) => {
+                *mtl_error.borrow_mut() = Some(format!("cannot read material library: {e}"));
+                return Err(tobj::LoadError::OpenFileFailed);
+            }
+        };
+        let r = tobj::load_mtl_buf(&mut std::io::Cursor::new(&data));
+        if let Err(e) = &r {
+            let t = String::from_utf8_lossy(&data);
+            let line = locate_mtl(&t);
+            *mtl_error.borrow_mut() = Some(format!(
+                "material library {}{}: {e}",
+                p.display(),
+                line.map(|l| format!(":{l}")).unwrap_or_default()
+            ));
+        }
+        r
+    });
+    let mtl_error = mtl_error.into_inner();
+    let (models, materials) = match result {
+        Ok(r) => r,
+        Err(e) => {
+            if let Some(m) = mtl_error {
+                return Err(parse_err(None, m));
+            }
+            return Err(parse_err(locate_obj(&text, &e), e.to_string()));
+        }
+    };
+    if let Some(m) = mtl_error {
+        return Err(parse_err(None, m));
+    }
+    let materials = materials.map_err(|e| parse_err(None, format!("material library: {e}")))?;
+
+    let mut objects = Vec::new();
+    for (mi, model) in models.into_iter().enumerate() {
+        let material_id = model.mesh.material_id;
+        let m = model.mesh;
+        if m.indices.is_empty() {
+            continue;
+        }
+        let positions: Vec<Vec3> = m.positions.chunks_exact(3).map(Vec3::from_slice).collect();
+        let indices: Vec<[u32; 3]> = m
+            .indices
+            .chunks_exact(3)
+            .map(|t| [t[0], t[1], t[2]])
+            .collect();
+        let has_normals = m.normals.len() == m.positions.len();
+        let mut mesh = Mesh {
+            normals: if has_normals {
+                m.normals
+                    .chunks_exact(3)
+                    .map(|n| Vec3::from_slice(n).normalize_or_zero())
+                    .collect()
+            } else {
+                Vec::new()
+            },
+            uvs: (m.texcoords.len() / 2 == positions.len() && !m.texcoords.is_empty()).then(
+                || {
+                    m.texcoords
+                        .chunks_exact(2)
+                        .map(|t| Vec2::new(t[0], t[1]))
+                        .collect()
+                },
+            ),
+            positions,
+            indices,
+        };
+        let name = if model.name.is_empty() {
+            format!("{}#{mi}", path.display())
+        } else {
+            format!("{}:{}", path.display(), model.name)
+        };
+        // Validate before computing normals so a NaN is reported as such.
+        mesh.normals = if has_normals {
+            mesh.normals
+        } else {
+            vec![Vec3::Z; mesh.positions.len()]
+        };
+        mesh.validate(&name).map_err(|e| match e {
+            Error::InvalidScene(msg) => parse_err(locate_nonfinite(&text), msg),
+            other => other,
+        })?;
+        if !has_normals || mesh.normals.iter().any(|n| *n == Vec3::ZERO) {
+            mesh.compute_smooth_normals();
+        }
+        if flat {
+            mesh = mesh.to_flat();
+        }
+        let material = material_id
+            .and_then(|id| materials.get(id))
+            .map(from_mtl)
+            .unwrap_or_else(default_material);
+        objects.push(Object {
+            name,
+            mesh: Arc::new(mesh),
+            material,
+            transform: Mat4::IDENTITY,
+            shading: None,
+        });
+    }
+    if objects.is_empty() {
+        return Err(parse_err(None, "no triangles".into()));
+    }
+    Ok(objects)
+}
+
+/// MTL parameters onto Phong (`illum 0` → unlit Kd).
+pub fn from_mtl(m: &tobj::Material) -> Material {
+    let v = |c: Option<[f32; 3]>, d: f32| c.map(Vec3::from).unwrap_or(Vec3::splat(d));
+    let kd = v(m.diffuse, 0.7);
+    if m.illumination_model == Some(0) {
+        return Material::unlit(kd);
+    }
+    let ks = if m.illumination_model == Some(1) {
+        Vec3::ZERO // illum 1: "colour on, ambient on", no highlight
+    } else {
+        v(m.specular, 0.0)
+    };
+    Material::phong(
+        v(m.ambient, 0.0),
+        kd,
+        ks,
+        m.shininess.unwrap_or(32.0).max(0.0),
+    )
+}
+
+/// Best-effort line of a tobj error: the first line of the kind it complains about that does
+/// not parse.
+fn locate_obj(text: &str, e: &tobj::LoadError) -> Option<usize> {
+    use tobj::LoadError as E;
+    let (tag, arity) = match e {
+        E::PositionParseError => ("v", 3),
+        E::NormalParseError => ("vn", 3),
+        E::TexcoordParseError => ("vt", 1),
+        E::FaceParseError | E::InvalidPolygon => ("f", 0),
+        E::FaceVertexOutOfBounds | E::FaceTexCoordOutOfBounds | E::FaceNormalOutOfBounds => {
+            return locate_face_out_of_bounds(text)
+        }
+        _ => return None,
+    };
+    text.lines().position(|l| {
+        let mut it = l.split_whitespace();
+        if it.next() != Some(tag) {
+            return false;
+        }
+        let rest: Vec<&str> = it.collect();
+        if tag == "f" {
+            rest.len() < 3
+                || rest.iter().any(|c| {
+                    c.split('/')
+                        .any(|x| !x.is_empty() && x.parse::<i64>().map_or(true, |i| i == 0))
+                })
+        } else {
+            rest.len() < arity || rest.iter().take(arity).any(|x| x.parse::<f32>().is_err())
+        }
+    })
+    .map(|i| i + 1)
+}
+
+fn locate_face_out_of_bounds(text: &str) -> Option<usize> {
+    let mut count = [0i64; 3];
+    for (i, l) in text.lines().enumerate() {
+        let mut it = l.split_whitespace();
+        match it.next() {
+            Some("v") => count[0] += 1,
+            Some("vt") => count[1] += 1,
+            Some("vn") => count[2] += 1,
+            Some("f") => {
+                for c in it {
+                    for (k, x) in c.split('/').enumerate().take(3) {
+                        if let Ok(idx) = x.parse::<i64>() {
+                            let n = count[k];
+                            if idx > n || idx < -n || idx == 0 {
+                                return Some(i + 1);
+                            }
+                        }
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    None
+}
+
+fn locate_nonfinite(text: &str) -> Option<usize> {
+    text.lines()
+        .position(|l| {
+            let mut it = l.split_whitespace();
+            matches!(it.next(), Some("v") | Some("vn"))
+                && it.any(|x| x.parse::<f32>().map_or(true, |f| !f.is_finite() || f.abs() > 1e30))
+        })
+        .map(|i| i + 1)
+}
+
+fn locate_mtl(text: &str) -> Option<usize> {
+    text.lines()
+        .position(|l| {
+            let mut it = l.split_whitespace();
+            matches!(it.next(), Some("Ka" | "Kd" | "Ks" | "Ke" | "Ns" | "Ni" | "d"))
+                && it
+                    .take_while(|x| !x.starts_with('#'))
+                    .any(|x| x.parse::<f32>().is_err())
+        })
+        .map(|i| i + 1)
+}
+
+/// `path` made absolute against `base` (for relative mesh paths in scene files).
+pub fn resolve(base: &Path, path: &Path) -> PathBuf {
+    if path.is_absolute() {
+        path.to_path_buf()
+    } else {
+        base.join(path)
+    }
+}

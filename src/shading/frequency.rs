@@ -1,0 +1,153 @@
+//! The three shading frequencies of the lecture, as [`Shader`]s over world-space surfaces:
+//! once per face ([`FlatShader`]), once per vertex with colours interpolated (Gouraud 1971,
+//! [`GouraudShader`]), once per fragment with interpolated and renormalised normals (Phong
+//! 1975, [`PhongShader`]).
+
+use glam::{Mat4, Vec3, Vec4};
+use serde::Deserialize;
+
+use super::Shader;
+use crate::brdf::Material;
+use crate::illumination::shade;
+use crate::light::Lighting;
+use crate::scene::Camera;
+
+/// Where the illumination equation is evaluated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Frequency {
+    /// Once per face, at its centroid with the geometric face normal.
+    Flat,
+    /// Once per vertex; colours interpolated across the face.
+    Gouraud,
+    /// Once per fragment; position and normal interpolated, the normal renormalised.
+    Phong,
+}
+
+impl Frequency {
+    /// All frequencies, cheapest first.
+    pub const ALL: [Frequency; 3] = [Frequency::Flat, Frequency::Gouraud, Frequency::Phong];
+
+    /// The lower-case name used on the command line and in scene files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Frequency::Flat => "flat",
+            Frequency::Gouraud => "gouraud",
+            Frequency::Phong => "phong",
+        }
+    }
+}
+
+impl std::str::FromStr for Frequency {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "flat" => Ok(Frequency::Flat),
+            "gouraud" => Ok(Frequency::Gouraud),
+            "phong" => Ok(Frequency::Phong),
+            _ => Err(format!("unknown shading frequency {s:?} (flat, gouraud, phong)")),
+        }
+    }
+}
+
+/// What every frequency needs: a world-space surface, its material, the lights, the camera.
+#[derive(Clone, Copy)]
+pub struct SurfaceInputs<'a> {
+    /// World-space positions.
+    pub positions: &'a [Vec3],
+    /// World-space unit normals, one per position.
+    pub normals: &'a [Vec3],
+    /// The material.
+    pub material: &'a Material,
+    /// Lights and ambient.
+    pub lighting: &'a Lighting,
+    /// The camera (for the view vector).
+    pub camera: &'a Camera,
+    /// World → clip.
+    pub view_proj: Mat4,
+}
+
+impl SurfaceInputs<'_> {
+    #[inline(always)]
+    fn clip(&self, i: u32) -> Vec4 {
+        self.view_proj * self.positions[i as usize].extend(1.0)
+    }
+
+    #[inline(always)]
+    fn illuminate(&self, p: Vec3, n: Vec3) -> Vec3 {
+        shade(self.material, self.lighting, p, n, self.camera.view_dir(p))
+    }
+}
+
+/// Illumination once per face.
+pub struct FlatShader<'a>(pub SurfaceInputs<'a>);
+/// Illumination once per vertex, colours interpolated.
+pub struct GouraudShader<'a>(pub SurfaceInputs<'a>);
+/// Illumination once per fragment.
+pub struct PhongShader<'a>(pub SurfaceInputs<'a>);
+
+impl Shader for FlatShader<'_> {
+    type Varyings = ();
+    type Face = Vec3;
+
+    #[inline(always)]
+    fn vertex(&self, i: u32) -> (Vec4, ()) {
+        (self.0.clip(i), ())
+    }
+
+    fn face(&self, t: [u32; 3]) -> Vec3 {
+        let [a, b, c] = t.map(|i| self.0.positions[i as usize]);
+        let mut n = (b - a).cross(c - a);
+        // A sliver too thin for a cross product: fall back to the mean vertex normal.
+        if !(n.length_squared() > 0.0) {
+            n = t.iter().map(|&i| self.0.normals[i as usize]).sum::<Vec3>();
+        }
+        self.0.illuminate((a + b + c) / 3.0, n.normalize_or_zero())
+    }
+
+    #[inline(always)]
+    fn fragment(&self, _: &(), face: &Vec3) -> Vec3 {
+        *face
+    }
+}
+
+impl Shader for GouraudShader<'_> {
+    type Varyings = Vec3;
+    type Face = ();
+
+    #[inline(always)]
+    fn vertex(&self, i: u32) -> (Vec4, Vec3) {
+        let p = self.0.positions[i as usize];
+        let n = self.0.normals[i as usize];
+        (self.0.clip(i), self.0.illuminate(p, n))
+    }
+
+    #[inline(always)]
+    fn face(&self, _: [u32; 3]) {}
+
+    #[inline(always)]
+    fn fragment(&self, c: &Vec3, _: &()) -> Vec3 {
+        *c
+    }
+}
+
+impl Shader for PhongShader<'_> {
+    type Varyings = (Vec3, Vec3);
+    type Face = ();
+
+    #[inline(always)]
+    fn vertex(&self, i: u32) -> (Vec4, (Vec3, Vec3)) {
+        let p = self.0.positions[i as usize];
+        let n = self.0.normals[i as usize];
+        (self.0.clip(i), (p, n))
+    }
+
+    #[inline(always)]
+    fn face(&self, _: [u32; 3]) {}
+
+    #[inline(always)]
+    fn fragment(&self, (p, n): &(Vec3, Vec3), _: &()) -> Vec3 {
+        // Interpolated normals are shorter than 1 between vertices: renormalise.
+        self.0.illuminate(*p, n.normalize_or_zero())
+    }
+}
