@@ -1,0 +1,443 @@
+//! Rasterization rules against independently derived truth: exact integer coverage with the
+//! top-left rule, watertight shared edges, clipping, depth order, perspective-correct
+//! interpolation and thread-count determinism.
+
+use glam::{Vec2, Vec3, Vec4};
+use illume::pipeline::{draw, Blend, CullMode, Framebuffer, RasterState};
+use illume::{Shader, Varyings};
+
+/// Positions given directly in clip space; the fragment colour is constant `value`.
+struct Flat<'a> {
+    clip: &'a [Vec4],
+    value: Vec3,
+}
+
+impl Shader for Flat<'_> {
+    type Varyings = ();
+    type Face = ();
+    fn vertex(&self, i: u32) -> (Vec4, ()) {
+        (self.clip[i as usize], ())
+    }
+    fn face(&self, _: [u32; 3]) {}
+    fn fragment(&self, _: &(), _: &()) -> Vec3 {
+        self.value
+    }
+}
+
+const COUNT: RasterState = RasterState {
+    cull: CullMode::None,
+    depth_test: false,
+    depth_write: false,
+    blend: Blend::Add,
+};
+
+/// Pixel coordinates (y down) → clip space with w = 1 for a `w × h` image. With power-of-two
+/// sizes and coordinates on the 1/256 grid this is exact, so the rasterizer sees exactly the
+/// fixed-point vertices the reference sees.
+fn to_clip(p: [f64; 2], w: u32, h: u32) -> Vec4 {
+    Vec4::new(
+        (2.0 * p[0] / w as f64 - 1.0) as f32,
+        (1.0 - 2.0 * p[1] / h as f64) as f32,
+        0.5,
+        1.0,
+    )
+}
+
+/// Count of fragments per pixel after drawing `tris` (pixel coordinates) additively.
+fn counts(tris: &[[[f64; 2]; 3]], w: u32, h: u32, cull: CullMode) -> Vec<u32> {
+    let clip: Vec<Vec4> = tris.iter().flatten().map(|&p| to_clip(p, w, h)).collect();
+    let idx: Vec<[u32; 3]> = (0..tris.len() as u32).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect();
+    let mut fb = Framebuffer::new(w, h).unwrap();
+    let shader = Flat {
+        clip: &clip,
+        value: Vec3::ONE,
+    };
+    draw(&mut fb, &shader, clip.len(), &idx, &RasterState { cull, ..COUNT });
+    let mut out = Vec::new();
+    for y in 0..h {
+        for x in 0..w {
+            out.push(fb.pixel(x, y).x as u32);
+        }
+    }
+    out
+}
+
+/// The reference: a sample is covered when it is strictly inside, or on an edge that is a
+/// top edge (exactly horizontal, the third vertex below it) or a left edge (not horizontal,
+/// the triangle to its right) — the Direct3D rule stated geometrically, evaluated with exact
+/// integer arithmetic on the 1/256 grid (coordinates scaled by 512 so pixel centres are
+/// integers too).
+fn reference_covered(t: [[f64; 2]; 3], px: u32, py: u32) -> bool {
+    let q = |v: [f64; 2]| [(v[0] * 512.0).round() as i128, (v[1] * 512.0).round() as i128];
+    let [a, b, c] = t.map(q);
+    let s = [px as i128 * 512 + 256, py as i128 * 512 + 256];
+    let cross = |p: [i128; 2], q: [i128; 2], r: [i128; 2]| {
+        (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
+    };
+    let area = cross(a, b, c);
+    if area == 0 {
+        return false;
+    }
+    for (p, q, r) in [(a, b, c), (b, c, a), (c, a, b)] {
+        let side_r = cross(p, q, r).signum();
+        let side_s = cross(p, q, s).signum();
+        if side_s == 0 {
+            let top = p[1] == q[1] && r[1] > p[1];
+            // Third vertex to the right of the line at its own height: x_line(r.y) < r.x.
+            let left = p[1] != q[1] && {
+                let num = (q[0] - p[0]) * (r[1] - p[1]); // (x_line(r.y) − p.x)·(q.y − p.y)
+                let dy = q[1] - p[1];
+                // x_line(r.y) < r.x  ⇔  num/dy < r.x − p.x
+                if dy > 0 {
+                    num < (r[0] - p[0]) * dy
+                } else {
+                    num > (r[0] - p[0]) * dy
+                }
+            };
+            if !(top || left) {
+                return false;
+            }
+        } else if side_s != side_r {
+            return false;
+        }
+    }
+    true
+}
+
+/// A small deterministic generator (64-bit LCG, Knuth's MMIX constants).
+struct Lcg(u64);
+impl Lcg {
+    fn next(&mut self) -> u64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        self.0 >> 33
+    }
+    /// A coordinate on the 1/256 grid in [lo, hi).
+    fn coord(&mut self, lo: f64, hi: f64) -> f64 {
+        let steps = ((hi - lo) * 256.0) as u64;
+        lo + (self.next() % steps) as f64 / 256.0
+    }
+    /// A coordinate on the pixel-centre or pixel-edge lattice, to provoke ties.
+    fn lattice(&mut self, lo: f64, hi: f64) -> f64 {
+        let steps = ((hi - lo) * 2.0) as u64;
+        lo + (self.next() % steps) as f64 / 2.0
+    }
+}
+
+#[test]
+fn coverage_matches_exact_reference_for_random_triangles() {
+    let (w, h) = (64, 64);
+    let mut rng = Lcg(7);
+    let mut covered_total = 0;
+    for k in 0..600 {
+        let mut v = [[0.0; 2]; 3];
+        for p in &mut v {
+            *p = if k % 2 == 0 {
+                [rng.coord(-8.0, 72.0), rng.coord(-8.0, 72.0)]
+            } else {
+                [rng.lattice(-4.0, 68.0), rng.lattice(-4.0, 68.0)]
+            };
+        }
+        let got = counts(&[v], w, h, CullMode::None);
+        for y in 0..h {
+            for x in 0..w {
+                let want = reference_covered(v, x, y) as u32;
+                assert_eq!(got[(y * w + x) as usize], want, "triangle {k} {v:?} pixel ({x},{y})");
+                covered_total += want;
+            }
+        }
+    }
+    assert!(covered_total > 10_000, "the random triangles must cover something");
+}
+
+#[test]
+fn shared_edge_is_drawn_exactly_once() {
+    let (w, h) = (64, 64);
+    let mut rng = Lcg(11);
+    for _ in 0..200 {
+        let a = [rng.lattice(0.0, 64.0), rng.lattice(0.0, 64.0)];
+        let b = [rng.lattice(0.0, 64.0), rng.lattice(0.0, 64.0)];
+        let c = [rng.coord(0.0, 64.0), rng.coord(0.0, 64.0)];
+        let d = [rng.coord(0.0, 64.0), rng.coord(0.0, 64.0)];
+        // c and d on opposite sides of ab make the pair a (possibly non-convex) quad.
+        let side = |p: [f64; 2]| (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]);
+        if side(c) * side(d) >= 0.0 {
+            continue;
+        }
+        let got = counts(&[[a, b, c], [b, a, d]], w, h, CullMode::None);
+        for y in 0..h {
+            for x in 0..w {
+                let want = reference_covered([a, b, c], x, y) as u32
+                    + reference_covered([b, a, d], x, y) as u32;
+                assert!(want <= 1, "the reference itself must not double-count");
+                assert_eq!(got[(y * w + x) as usize], want);
+            }
+        }
+    }
+}
+
+#[test]
+fn fan_around_a_vertex_covers_each_pixel_once() {
+    let (w, h) = (64, 64);
+    let c = [32.0, 32.0];
+    let n = 17;
+    let ring: Vec<[f64; 2]> = (0..n)
+        .map(|i| {
+            let t = i as f64 / n as f64 * std::f64::consts::TAU;
+            // Snap to the 1/256 grid so both neighbours see the same vertex.
+            let s = |v: f64| (v * 256.0).round() / 256.0;
+            [s(32.0 + 27.0 * t.cos()), s(32.0 + 27.0 * t.sin())]
+        })
+        .collect();
+    let tris: Vec<_> = (0..n).map(|i| [c, ring[i], ring[(i + 1) % n]]).collect();
+    let got = counts(&tris, w, h, CullMode::None);
+    for y in 0..h {
+        for x in 0..w {
+            let want: u32 = tris.iter().map(|&t| reference_covered(t, x, y) as u32).sum();
+            assert!(want <= 1);
+            assert_eq!(got[(y * w + x) as usize], want, "pixel ({x},{y})");
+            let (dx, dy) = (x as f64 + 0.5 - 32.0, y as f64 + 0.5 - 32.0);
+            if dx * dx + dy * dy < 24.0 * 24.0 {
+                assert_eq!(want, 1, "interior pixel ({x},{y}) must be covered");
+            }
+        }
+    }
+}
+
+/// A world-space mesh through a perspective camera, counting fragments.
+fn count_mesh(mesh: &illume::Mesh, cull: CullMode, w: u32, h: u32) -> Vec<u32> {
+    let cam = illume::Camera::perspective(Vec3::new(0.3, 0.4, 3.0), Vec3::ZERO, 45.0, 0.1, 10.0);
+    let vp = cam.projection(w as f32 / h as f32) * cam.view();
+    let clip: Vec<Vec4> = mesh.positions.iter().map(|p| vp * p.extend(1.0)).collect();
+    let mut fb = Framebuffer::new(w, h).unwrap();
+    let s = Flat {
+        clip: &clip,
+        value: Vec3::ONE,
+    };
+    draw(&mut fb, &s, clip.len(), &mesh.indices, &RasterState { cull, ..COUNT });
+    (0..h)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .map(|(x, y)| fb.pixel(x, y).x as u32)
+        .collect()
+}
+
+#[test]
+fn closed_mesh_is_watertight() {
+    // A closed convex mesh: every pixel inside its silhouette is covered exactly once by the
+    // front faces and once by the back faces; nothing is covered twice from one side.
+    for mesh in [
+        illume::scene::primitives::uv_sphere(24, 48),
+        illume::scene::primitives::cube(),
+    ] {
+        let both = count_mesh(&mesh, CullMode::None, 200, 150);
+        let front = count_mesh(&mesh, CullMode::Back, 200, 150);
+        let back = count_mesh(&mesh, CullMode::Front, 200, 150);
+        let inside = front.iter().filter(|&&c| c == 1).count();
+        assert!(inside > 2000);
+        for i in 0..both.len() {
+            assert!(front[i] <= 1 && back[i] <= 1, "pixel {i} drawn twice");
+            assert_eq!(front[i], back[i], "pixel {i}: front and back silhouettes differ");
+            assert_eq!(both[i], front[i] + back[i]);
+        }
+    }
+}
+
+/// Camera at height 1 over the plane y = 0 looking horizontally down −Z.
+fn ground_camera() -> illume::Camera {
+    illume::Camera::perspective(Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.0, 1.0, -1.0), 60.0, 0.05, 100.0)
+}
+
+/// Interpolates world (x, z) across the ground and outputs it as the colour.
+struct Uv<'a> {
+    clip: &'a [Vec4],
+    uv: &'a [Vec2],
+}
+impl Shader for Uv<'_> {
+    type Varyings = Vec2;
+    type Face = ();
+    fn vertex(&self, i: u32) -> (Vec4, Vec2) {
+        (self.clip[i as usize], self.uv[i as usize])
+    }
+    fn face(&self, _: [u32; 3]) {}
+    fn fragment(&self, uv: &Vec2, _: &()) -> Vec3 {
+        Vec3::new(uv.x, uv.y, 1.0)
+    }
+}
+
+/// The analytic ground point seen through pixel (x, y), if any.
+fn ground_hit(cam: &illume::Camera, x: u32, y: u32, w: u32, h: u32) -> Option<Vec3> {
+    let tan = (60f64.to_radians() / 2.0).tan();
+    let nx = 2.0 * (x as f64 + 0.5) / w as f64 - 1.0;
+    let ny = 1.0 - 2.0 * (y as f64 + 0.5) / h as f64;
+    let dir = [nx * tan * w as f64 / h as f64, ny * tan, -1.0];
+    if dir[1] >= 0.0 {
+        return None;
+    }
+    let t = -(cam.eye.y as f64) / dir[1];
+    Some(Vec3::new((dir[0] * t) as f32, 0.0, (-t) as f32))
+}
+
+#[test]
+fn near_plane_crossing_and_perspective_correct_interpolation() {
+    // One huge quad under the camera, from 50 units behind it to 90 ahead: it crosses the
+    // camera plane, so it must be clipped at the near plane, and its far part stretches over
+    // many depths so that affine interpolation would be visibly wrong.
+    let (w, h) = (128, 96);
+    let cam = ground_camera();
+    let vp = cam.projection(w as f32 / h as f32) * cam.view();
+    let corners = [
+        Vec3::new(-60.0, 0.0, 50.0),
+        Vec3::new(60.0, 0.0, 50.0),
+        Vec3::new(60.0, 0.0, -90.0),
+        Vec3::new(-60.0, 0.0, -90.0),
+    ];
+    let clip: Vec<Vec4> = corners.iter().map(|p| vp * p.extend(1.0)).collect();
+    let uv: Vec<Vec2> = corners.iter().map(|p| Vec2::new(p.x, p.z)).collect();
+    let mut fb = Framebuffer::new(w, h).unwrap();
+    fb.clear(Vec3::ZERO);
+    let stats = draw(
+        &mut fb,
+        &Uv { clip: &clip, uv: &uv },
+        4,
+        &[[0, 1, 2], [0, 2, 3]],
+        &RasterState { cull: CullMode::None, ..Default::default() },
+    );
+    assert!(stats.clipped >= 1, "the quad crosses the near plane");
+    let mut checked = 0;
+    for y in 0..h {
+        for x in 0..w {
+            let c = fb.pixel(x, y);
+            match ground_hit(&cam, x, y, w, h) {
+                Some(p) if p.z > -88.0 && p.x.abs() < 58.0 => {
+                    assert_eq!(c.z, 1.0, "pixel ({x},{y}) should show the ground");
+                    // Perspective-correct: the interpolated (x, z) is the analytic hit point.
+                    // Compared as x/z and 1/z, which are linear in screen space, so the
+                    // tolerance is a fixed sub-pixel error even near the horizon (affine
+                    // interpolation is off by far more).
+                    let ok = (c.x / c.y - p.x / p.z).abs() < 2e-4
+                        && (1.0 / c.y - 1.0 / p.z).abs() < 2e-4;
+                    assert!(ok, "pixel ({x},{y}): got ({}, {}), want ({}, {})", c.x, c.y, p.x, p.z);
+                    // Depth is the projection of the analytic point.
+                    let q = vp * p.extend(1.0);
+                    assert!((fb.depth_at(x, y) - q.z / q.w).abs() < 1e-4);
+                    checked += 1;
+                }
+                None => assert_eq!(c, Vec3::ZERO, "pixel ({x},{y}) above the horizon"),
+                _ => {}
+            }
+        }
+    }
+    assert!(checked > 3000);
+}
+
+#[test]
+fn checkerboard_on_receding_plane_matches_analytic_texels() {
+    let (w, h) = (160, 120);
+    let cam = ground_camera();
+    let vp = cam.projection(w as f32 / h as f32) * cam.view();
+    let corners = [
+        Vec3::new(-20.0, 0.0, -0.5),
+        Vec3::new(20.0, 0.0, -0.5),
+        Vec3::new(20.0, 0.0, -40.0),
+        Vec3::new(-20.0, 0.0, -40.0),
+    ];
+    let clip: Vec<Vec4> = corners.iter().map(|p| vp * p.extend(1.0)).collect();
+    let uv: Vec<Vec2> = corners.iter().map(|p| Vec2::new(p.x, p.z)).collect();
+    struct Checker<'a>(Uv<'a>);
+    impl Shader for Checker<'_> {
+        type Varyings = Vec2;
+        type Face = ();
+        fn vertex(&self, i: u32) -> (Vec4, Vec2) {
+            self.0.vertex(i)
+        }
+        fn face(&self, _: [u32; 3]) {}
+        fn fragment(&self, uv: &Vec2, _: &()) -> Vec3 {
+            Vec3::splat(((uv.x.floor() + uv.y.floor()) as i64).rem_euclid(2) as f32)
+        }
+    }
+    let mut fb = Framebuffer::new(w, h).unwrap();
+    let s = Checker(Uv { clip: &clip, uv: &uv });
+    draw(&mut fb, &s, 4, &[[0, 1, 2], [0, 2, 3]], &RasterState { cull: CullMode::None, ..Default::default() });
+    let (mut same, mut total) = (0, 0);
+    for y in 0..h {
+        for x in 0..w {
+            let Some(p) = ground_hit(&cam, x, y, w, h) else { continue };
+            if p.z < -39.0 || p.z > -0.6 || p.x.abs() > 19.0 {
+                continue;
+            }
+            // Skip texels within 2 % of a checker edge, where rounding may flip the cell.
+            let fr = |v: f32| (v - v.round()).abs();
+            if fr(p.x) < 0.02 || fr(p.z) < 0.02 {
+                continue;
+            }
+            let want = ((p.x.floor() + p.z.floor()) as i64).rem_euclid(2) as f32;
+            total += 1;
+            same += (fb.pixel(x, y).x == want) as usize;
+        }
+    }
+    assert!(total > 2000);
+    assert_eq!(same, total, "every texel away from cell edges must match");
+}
+
+#[test]
+fn nearer_fragment_wins_regardless_of_draw_order() {
+    let (w, h) = (64, 64);
+    // Two overlapping quads: red at z 0.3, green at z 0.6 (nearer = smaller z).
+    let quad = |z: f32, x0: f32| {
+        [
+            Vec4::new(x0, -0.5, z, 1.0),
+            Vec4::new(x0 + 1.0, -0.5, z, 1.0),
+            Vec4::new(x0 + 1.0, 0.5, z, 1.0),
+            Vec4::new(x0, 0.5, z, 1.0),
+        ]
+    };
+    for order in [[0usize, 1], [1, 0]] {
+        let mut fb = Framebuffer::new(w, h).unwrap();
+        let items = [(quad(0.3, -0.7), Vec3::X), (quad(0.6, -0.3), Vec3::Y)];
+        for &k in &order {
+            let (clip, color) = &items[k];
+            let s = Flat { clip, value: *color };
+            draw(&mut fb, &s, 4, &[[0, 1, 2], [0, 2, 3]], &RasterState::default());
+        }
+        // Pixel centre in the overlap, x_ndc in (−0.3, 0.3).
+        for x in 24..40 {
+            assert_eq!(fb.pixel(x, 32), Vec3::X, "order {order:?} x {x}");
+        }
+        assert_eq!(fb.pixel(50, 32), Vec3::Y);
+        assert_eq!(fb.pixel(12, 32), Vec3::X);
+    }
+}
+
+#[test]
+fn pixels_are_bit_identical_for_any_thread_count() {
+    let scene = illume::Scene::showcase();
+    let opts = illume::RenderOptions { width: 333, height: 177, ..Default::default() };
+    let mut images = Vec::new();
+    for threads in [1, 2, 3, 8] {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        for f in illume::Frequency::ALL {
+            let o = illume::RenderOptions { shading: Some(f), ..opts };
+            let img = pool.install(|| illume::render(&scene, &o)).unwrap();
+            let bits: Vec<u32> = img.pixels.iter().flat_map(|p| p.to_array().map(f32::to_bits)).collect();
+            images.push((threads, f, bits));
+        }
+    }
+    for (t, f, bits) in &images {
+        let (_, _, first) = images.iter().find(|(_, g, _)| g == f).unwrap();
+        assert!(bits == first, "{f:?} with {t} threads differs from 1 thread");
+    }
+}
+
+#[test]
+fn interpolation_is_exact_on_the_varyings_trait() {
+    let a = [1.0f32, 2.0];
+    let b = [3.0f32, 6.0];
+    assert_eq!(<[f32; 2]>::lerp(&a, &b, 0.5), [2.0, 4.0]);
+    let w = <(f32, Vec2)>::weighted(
+        [&(1.0, Vec2::X), &(2.0, Vec2::Y), &(4.0, Vec2::ONE)],
+        [0.5, 0.25, 0.25],
+    );
+    assert_eq!(w, (2.0, Vec2::new(0.75, 0.5)));
+}
