@@ -1,21 +1,560 @@
-//! The shading equation (placeholder).
+//! The shading equation shared by every shading frequency (flat, Gouraud, Phong
+//! interpolation) and by the analytic ray-cast reference renderer.
+//!
+//! For a material with coefficients `ka`, `kd`, `ks` lit by ambient intensity `Ia`
+//! and lights `i` whose intensity at the point (after attenuation, Warn falloff,
+//! cone and flaps) is `Ip_i·f_i`, [`shade`] evaluates Foley eq. 16.14 per RGB channel:
+//!
+//! ```text
+//! I = Ia·ka + Σ_i Ip_i·f_i·[kd·(N·L_i) + S_i]
+//! ```
+//!
+//! where the specular term `S_i` is `ks·(R·V)^n` (Phong), `ks·(N·H)^n` (Blinn–Phong)
+//! or `ks·(N·L)·ρs` (Cook–Torrance), see [`crate::brdf`]. Area lights replace the
+//! diffuse sum by the exact Lambert polygon formula `kd·radiance·Φ` and estimate the
+//! specular term with deterministic stratified samples, see [`crate::light::AreaLight`].
+//!
+//! This module also holds the small serde and validation helpers that
+//! [`crate::light`] and [`crate::brdf`] share.
+
+use glam::Vec3;
+use serde::de::{self, Deserialize, Deserializer, SeqAccess, Visitor};
+
 use crate::brdf::{Material, Reflection};
 use crate::light::{Light, Lighting};
-use glam::Vec3;
-/// Shade.
-pub fn shade(m: &Material, l: &Lighting, p: Vec3, n: Vec3, v: Vec3) -> Vec3 {
-    let Reflection::Phong { n: e, .. } = m.model else { return m.kd };
-    let n = n.normalize_or_zero();
-    let mut c = l.ambient * m.ka;
-    for light in &l.lights {
-        let (ld, i) = match light {
-            Light::Point(pl) => ((pl.position - p).normalize_or_zero(), pl.intensity),
-            Light::Directional(d) => (-d.direction.normalize_or_zero(), d.intensity),
-        };
-        let ndl = n.dot(ld);
-        if ndl <= 0.0 { continue; }
-        let r = 2.0 * ndl * n - ld;
-        c += i * (m.kd * ndl + m.ks * r.dot(v).max(0.0).powf(e));
+
+/// Shades surface point `p` with normal `n` seen from unit direction `v` (toward the
+/// viewer): `I = Ia·ka + Σ Ip·f·[kd·(N·L) + specular]` (Foley eq. 16.14).
+///
+/// * `n` may be unnormalised; a zero, NaN or infinite normal yields the ambient term only.
+/// * `v` is normalised defensively; a zero `v` disables the specular terms.
+/// * [`Reflection::Unlit`] returns `kd` and ignores every light (MTL `illum 0`).
+///
+/// The result is linear RGB, unclamped above except that it is always finite and
+/// every channel is `>= 0` (NaN becomes 0, +inf becomes `f32::MAX`).
+pub fn shade(material: &Material, lighting: &Lighting, p: Vec3, n: Vec3, v: Vec3) -> Vec3 {
+    if let Reflection::Unlit = material.model {
+        return sanitize(material.kd);
     }
-    c
+    let mut out = lighting.ambient * material.ka;
+    let Some(n) = n.try_normalize() else {
+        return sanitize(out);
+    };
+    let v = v.try_normalize().unwrap_or(Vec3::ZERO);
+    for light in &lighting.lights {
+        out += light_contribution(material, light, p, n, v);
+    }
+    sanitize(out)
+}
+
+/// One light's term `Ip·f·[kd·(N·L) + specular]` of eq. 16.14 (no ambient); `n` and
+/// `v` must already be unit (or zero `v`). Area lights use `kd·radiance·Φ` for the
+/// diffuse part (Lambert's polygon formula) plus sampled specular.
+pub fn light_contribution(material: &Material, light: &Light, p: Vec3, n: Vec3, v: Vec3) -> Vec3 {
+    if let Reflection::Unlit = material.model {
+        return Vec3::ZERO;
+    }
+    match light {
+        Light::Area(area) => {
+            let mut phi = area.projected_solid_angle(p, n);
+            if material.two_sided {
+                // abs(N·L) analogue: light arriving from either side of the surface.
+                phi += area.projected_solid_angle(p, -n);
+            }
+            let mut out = material.kd * area.radiance * phi;
+            if material.has_specular() && v != Vec3::ZERO {
+                area.for_each_incident(p, |inc| {
+                    out += inc.intensity * material.response(n, inc.l, v).specular;
+                });
+            }
+            out
+        }
+        other => match other.incident(p) {
+            Some(inc) => {
+                let r = material.response(n, inc.l, v);
+                inc.intensity * (material.kd * r.diffuse + r.specular)
+            }
+            None => Vec3::ZERO,
+        },
+    }
+}
+
+/// Makes a colour safe to store: NaN → 0, negative → 0, +inf → `f32::MAX`.
+pub fn sanitize(c: Vec3) -> Vec3 {
+    let f = |x: f32| {
+        if x.is_nan() {
+            0.0
+        } else {
+            x.clamp(0.0, f32::MAX)
+        }
+    };
+    Vec3::new(f(c.x), f(c.y), f(c.z))
+}
+
+// ---------------------------------------------------------------------------
+// Shared serde helper: a colour given as a grey number or an [r, g, b] array.
+// ---------------------------------------------------------------------------
+
+/// A colour in a scene file: either one number (grey) or an `[r, g, b]` array.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Colour(pub(crate) Vec3);
+
+impl<'de> Deserialize<'de> for Colour {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_any(ColourVisitor)
+    }
+}
+
+struct ColourVisitor;
+
+impl<'de> Visitor<'de> for ColourVisitor {
+    type Value = Colour;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("a number (grey) or an [r, g, b] array")
+    }
+
+    fn visit_f64<E: de::Error>(self, x: f64) -> Result<Colour, E> {
+        Ok(Colour(Vec3::splat(x as f32)))
+    }
+
+    fn visit_i64<E: de::Error>(self, x: i64) -> Result<Colour, E> {
+        Ok(Colour(Vec3::splat(x as f32)))
+    }
+
+    fn visit_u64<E: de::Error>(self, x: u64) -> Result<Colour, E> {
+        Ok(Colour(Vec3::splat(x as f32)))
+    }
+
+    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Colour, A::Error> {
+        let mut c = [0.0f32; 3];
+        for (i, slot) in c.iter_mut().enumerate() {
+            *slot = seq
+                .next_element()?
+                .ok_or_else(|| de::Error::invalid_length(i, &self))?;
+        }
+        if seq.next_element::<de::IgnoredAny>()?.is_some() {
+            return Err(de::Error::invalid_length(4, &self));
+        }
+        Ok(Colour(Vec3::from_array(c)))
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Shared validation helpers. Messages look like "exponent: must be >= 0, got -1".
+// ---------------------------------------------------------------------------
+
+/// `field: must be finite, got NaN` unless `x` is finite.
+pub(crate) fn check_finite(field: &str, x: f32) -> Result<(), String> {
+    if x.is_finite() {
+        Ok(())
+    } else {
+        Err(format!("{field}: must be finite, got {x}"))
+    }
+}
+
+/// Finite and `>= 0`.
+pub(crate) fn check_nonneg(field: &str, x: f32) -> Result<(), String> {
+    check_finite(field, x)?;
+    if x >= 0.0 {
+        Ok(())
+    } else {
+        Err(format!("{field}: must be >= 0, got {x}"))
+    }
+}
+
+/// Finite and `> 0`.
+pub(crate) fn check_positive(field: &str, x: f32) -> Result<(), String> {
+    check_finite(field, x)?;
+    if x > 0.0 {
+        Ok(())
+    } else {
+        Err(format!("{field}: must be > 0, got {x}"))
+    }
+}
+
+/// Every channel finite and `>= 0`.
+pub(crate) fn check_colour(field: &str, c: Vec3) -> Result<(), String> {
+    for x in c.to_array() {
+        check_nonneg(field, x)?;
+    }
+    Ok(())
+}
+
+/// Every component finite.
+pub(crate) fn check_point(field: &str, p: Vec3) -> Result<(), String> {
+    if p.is_finite() {
+        Ok(())
+    } else {
+        Err(format!("{field}: must be finite, got {}", fmt_vec(p)))
+    }
+}
+
+/// Finite and of non-zero length.
+pub(crate) fn check_direction(field: &str, d: Vec3) -> Result<(), String> {
+    check_point(field, d)?;
+    if d.length_squared() > 0.0 && d.length_squared().is_finite() {
+        Ok(())
+    } else {
+        Err(format!("{field}: must be non-zero, got {}", fmt_vec(d)))
+    }
+}
+
+/// `[x, y, z]` with `f32` Display formatting.
+pub(crate) fn fmt_vec(v: Vec3) -> String {
+    format!("[{}, {}, {}]", v.x, v.y, v.z)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::brdf::{CookTorrance, Distribution, Fresnel, Geometry};
+    use crate::light::{
+        AreaLight, AreaShape, Attenuation, Cone, DirectionalLight, FlapFrame, Flaps, PointLight,
+        SpotLight,
+    };
+
+    fn close(a: Vec3, b: Vec3, tol: f32) -> bool {
+        (a - b).abs().max_element() <= tol * (1.0 + b.abs().max_element())
+    }
+
+    fn lit(lights: Vec<Light>) -> Lighting {
+        Lighting {
+            ambient: Vec3::splat(0.2),
+            lights,
+        }
+    }
+
+    fn point(pos: Vec3, i: Vec3) -> Light {
+        Light::Point(PointLight {
+            position: pos,
+            intensity: i,
+            attenuation: Attenuation::None,
+        })
+    }
+
+    /// N = L = V: R = N so (R·V)^n = 1 and N·L = 1, hence I = Ia·ka + Ip·(kd + ks).
+    #[test]
+    fn facing_light_and_viewer_gives_ka_kd_ks_sum() {
+        let ka = Vec3::new(0.1, 0.2, 0.3);
+        let kd = Vec3::new(0.5, 0.4, 0.3);
+        let ks = Vec3::new(0.3, 0.3, 0.2);
+        let ip = Vec3::new(1.0, 0.9, 0.8);
+        let l = lit(vec![point(Vec3::new(0.0, 0.0, 7.0), ip)]);
+        for model in [
+            Reflection::Phong {
+                n: 32.0,
+                normalized: false,
+            },
+            Reflection::BlinnPhong {
+                n: 32.0,
+                normalized: false,
+            },
+        ] {
+            let m = Material {
+                ka,
+                kd,
+                ks,
+                model,
+                two_sided: false,
+            };
+            let got = shade(&m, &l, Vec3::ZERO, Vec3::Z * 3.0, Vec3::Z);
+            let want = Vec3::splat(0.2) * ka + ip * (kd + ks);
+            assert!(close(got, want, 1e-5), "{got} vs {want}");
+        }
+    }
+
+    /// Foley eq. 16.14 at a 60° light, viewer on the mirror direction: R·V = 1,
+    /// N·L = cos 60° = 0.5, so I = Ia·ka + Ip·(kd·0.5 + ks).
+    #[test]
+    fn phong_mirror_direction_closed_form() {
+        let m = Material::phong(Vec3::splat(0.1), Vec3::splat(0.7), Vec3::splat(0.5), 10.0);
+        let a = 60f32.to_radians();
+        let l = Vec3::new(a.sin(), a.cos(), 0.0);
+        let v = Vec3::new(-a.sin(), a.cos(), 0.0);
+        let lighting = Lighting {
+            ambient: Vec3::ONE,
+            lights: vec![Light::Directional(DirectionalLight {
+                direction: -l,
+                intensity: Vec3::ONE,
+            })],
+        };
+        let got = shade(&m, &lighting, Vec3::ZERO, Vec3::Y, v);
+        assert!(close(got, Vec3::splat(0.1 + 0.35 + 0.5), 1e-5), "{got}");
+        // Off the mirror direction by 10°: (R·V)^10 = cos^10(10°).
+        let b = 50f32.to_radians();
+        let v2 = Vec3::new(-b.sin(), b.cos(), 0.0);
+        let got = shade(&m, &lighting, Vec3::ZERO, Vec3::Y, v2);
+        let want = 0.1 + 0.35 + 0.5 * 10f32.to_radians().cos().powi(10);
+        assert!(close(got, Vec3::splat(want), 1e-5), "{got} vs {want}");
+    }
+
+    #[test]
+    fn lambert_and_unlit() {
+        let lighting = lit(vec![point(Vec3::new(0.0, 2.0, 0.0), Vec3::ONE)]);
+        let lam = Material {
+            model: Reflection::Lambert,
+            ..Material::default()
+        };
+        let got = shade(&lam, &lighting, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        assert!(close(got, Vec3::splat(0.2 * 0.1 + 0.7), 1e-6));
+        let un = Material::unlit(Vec3::new(0.3, 0.6, 0.9));
+        let got = shade(&un, &lighting, Vec3::ZERO, Vec3::ZERO, Vec3::ZERO);
+        assert_eq!(got, Vec3::new(0.3, 0.6, 0.9));
+    }
+
+    /// One-sided: light behind the surface gives ambient only. Two-sided: |N·L|.
+    #[test]
+    fn one_and_two_sided() {
+        let lighting = lit(vec![point(Vec3::new(0.0, -2.0, 0.0), Vec3::ONE)]);
+        let mut m = Material::phong(Vec3::splat(0.1), Vec3::splat(0.7), Vec3::splat(0.5), 8.0);
+        let got = shade(&m, &lighting, Vec3::ZERO, Vec3::Y, -Vec3::Y);
+        assert!(close(got, Vec3::splat(0.02), 1e-6), "{got}");
+        m.two_sided = true;
+        // N flipped toward L: N·L = 1, R = -Y = V so (R·V)^n = 1.
+        let got = shade(&m, &lighting, Vec3::ZERO, Vec3::Y, -Vec3::Y);
+        assert!(close(got, Vec3::splat(0.02 + 0.7 + 0.5), 1e-5), "{got}");
+    }
+
+    fn all_materials() -> Vec<Material> {
+        let mut v = Vec::new();
+        for &n in &[0.0, 1.0, 32.0, 10_000.0] {
+            for normalized in [false, true] {
+                v.push(Material {
+                    model: Reflection::Phong { n, normalized },
+                    ..Material::default()
+                });
+                v.push(Material {
+                    model: Reflection::BlinnPhong { n, normalized },
+                    ..Material::default()
+                });
+            }
+        }
+        for &roughness in &[1e-6, 1e-3, 0.05, 0.3, 1.0, 5.0] {
+            for distribution in [Distribution::Beckmann, Distribution::Ggx] {
+                for geometry in [Geometry::CookTorrance, Geometry::Smith] {
+                    for fresnel in [
+                        Fresnel::Dielectric { ior: 1.5 },
+                        Fresnel::metal("gold").unwrap(),
+                    ] {
+                        v.push(Material {
+                            model: Reflection::CookTorrance(CookTorrance {
+                                roughness,
+                                distribution,
+                                fresnel,
+                                geometry,
+                                ..CookTorrance::default()
+                            }),
+                            ..Material::default()
+                        });
+                    }
+                }
+            }
+        }
+        v.push(Material {
+            model: Reflection::Lambert,
+            ..Material::default()
+        });
+        let two: Vec<Material> = v
+            .iter()
+            .map(|m| Material {
+                two_sided: true,
+                ..m.clone()
+            })
+            .collect();
+        v.extend(two);
+        v
+    }
+
+    fn all_lights() -> Vec<Light> {
+        vec![
+            point(Vec3::new(0.0, 1.0, 0.0), Vec3::ONE),
+            Light::Point(PointLight {
+                position: Vec3::new(0.3, 0.01, 0.0),
+                intensity: Vec3::ONE,
+                attenuation: Attenuation::InverseSquare,
+            }),
+            Light::Directional(DirectionalLight {
+                direction: Vec3::new(-1.0, -1e-7, 0.0),
+                intensity: Vec3::ONE,
+            }),
+            Light::Spot(SpotLight {
+                position: Vec3::new(0.0, 3.0, 0.0),
+                axis: Vec3::NEG_Y,
+                exponent: 4.0,
+                intensity: Vec3::ONE,
+                attenuation: Attenuation::Polynomial {
+                    c1: 0.0,
+                    c2: 0.0,
+                    c3: 1.0,
+                },
+                cone: Some(Cone {
+                    half_angle_deg: 30.0,
+                    soft_edge_deg: 5.0,
+                }),
+                flaps: Some(Flaps {
+                    x: Some([-1.0, 1.0]),
+                    y: None,
+                    z: None,
+                    frame: FlapFrame::Light,
+                }),
+            }),
+            Light::Area(AreaLight {
+                shape: AreaShape::Rect {
+                    corner: Vec3::new(-1.0, -1.0, 0.5),
+                    edge_u: Vec3::new(0.0, 2.0, 0.0),
+                    edge_v: Vec3::new(2.0, 0.0, 0.0),
+                },
+                radiance: Vec3::ONE,
+                samples: 9,
+                two_sided: true,
+            }),
+            Light::Area(AreaLight {
+                shape: AreaShape::Disk {
+                    center: Vec3::new(0.0, 0.0, 0.0),
+                    normal: Vec3::Z,
+                    radius: 1.0,
+                },
+                radiance: Vec3::ONE,
+                samples: 5,
+                two_sided: false,
+            }),
+        ]
+    }
+
+    fn assert_sane(c: Vec3, what: &str) {
+        assert!(c.is_finite(), "{what}: {c}");
+        assert!(c.min_element() >= 0.0, "{what}: {c}");
+        // Worst case: roughness clamped to 1e-3 at the grazing mirror direction,
+        // D_max/(π·MIN_COSINE) ≈ 1e8 (see CookTorrance::dg_term); everything else is far lower.
+        assert!(c.max_element() < 1e9, "{what}: {c}");
+    }
+
+    /// Grazing N·V, N·L, V·H; degenerate normals; light at the point; every
+    /// material and light kind: finite, >= 0 and bounded.
+    #[test]
+    fn stability_sweep() {
+        let eps = [0.0f32, 1e-8, 1e-4, 1e-2];
+        let mut normals = vec![
+            Vec3::ZERO,
+            Vec3::NAN,
+            Vec3::INFINITY,
+            -Vec3::Y,
+            Vec3::Y * 1e-30,
+        ];
+        for &e in &eps {
+            normals.push(Vec3::new(e, 1.0, 0.0));
+            normals.push(Vec3::new(1.0, e, 0.0));
+        }
+        let mut views = vec![Vec3::ZERO, Vec3::Y, -Vec3::Y];
+        for &e in &eps {
+            views.push(Vec3::new(-1.0, e, 0.0).normalize());
+            views.push(Vec3::new(1.0, e, 0.0).normalize());
+            views.push(Vec3::new(0.0, e, 1.0).normalize());
+        }
+        let lighting = Lighting {
+            ambient: Vec3::splat(0.1),
+            lights: all_lights(),
+        };
+        let points = [
+            Vec3::ZERO,
+            Vec3::new(0.0, 1.0, 0.0),
+            Vec3::new(0.3, 0.01, 0.0),
+        ];
+        for m in all_materials() {
+            for &n in &normals {
+                for &v in &views {
+                    for &p in &points {
+                        let c = shade(&m, &lighting, p, n, v);
+                        assert_sane(c, &format!("{m:?} n={n} v={v} p={p}"));
+                    }
+                }
+            }
+        }
+    }
+
+    /// Phong-family output is bounded by Ia·ka + Ip·(kd + ks·norm) with norm the lobe
+    /// normalisation (1, (n+2)/(2π) or (n+8)/(8π)), at any angle, including grazing.
+    #[test]
+    fn phong_family_bounded_at_grazing() {
+        let angles = [0.0f32, 45.0, 89.0, 89.999, 90.0, 90.001, 179.0];
+        for &n in &[0.0f32, 3.0, 10_000.0] {
+            for normalized in [false, true] {
+                for (model, norm) in [
+                    (
+                        Reflection::Phong { n, normalized },
+                        crate::brdf::phong::phong_normalization(n),
+                    ),
+                    (
+                        Reflection::BlinnPhong { n, normalized },
+                        crate::brdf::phong::blinn_normalization(n),
+                    ),
+                ] {
+                    for two_sided in [false, true] {
+                        let m = Material {
+                            model,
+                            two_sided,
+                            ..Material::default()
+                        };
+                        let norm = if normalized { norm } else { 1.0 };
+                        let bound = 0.1 + 0.7 + 0.5 * norm + 1e-5;
+                        for &a in &angles {
+                            for &b in &angles {
+                                let (a, b) = (a.to_radians(), b.to_radians());
+                                let l = Vec3::new(a.sin(), a.cos(), 0.0);
+                                let v = Vec3::new(-b.sin(), b.cos(), 0.0);
+                                let lighting = Lighting {
+                                    ambient: Vec3::ONE,
+                                    lights: vec![Light::Directional(DirectionalLight {
+                                        direction: -l,
+                                        intensity: Vec3::ONE,
+                                    })],
+                                };
+                                let c = shade(&m, &lighting, Vec3::ZERO, Vec3::Y, v);
+                                assert!(c.is_finite() && c.min_element() >= 0.0);
+                                assert!(c.max_element() <= bound, "{m:?} {l} {v}: {c}");
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// A light exactly at the surface point contributes nothing (L undefined).
+    #[test]
+    fn light_at_surface_point() {
+        let p = Vec3::new(1.0, 2.0, 3.0);
+        let lighting = Lighting {
+            ambient: Vec3::ZERO,
+            lights: vec![Light::Point(PointLight {
+                position: p,
+                intensity: Vec3::ONE,
+                attenuation: Attenuation::InverseSquare,
+            })],
+        };
+        let c = shade(&Material::default(), &lighting, p, Vec3::Y, Vec3::Y);
+        assert_eq!(c, Vec3::ZERO);
+    }
+
+    #[test]
+    fn sanitize_clamps() {
+        let c = sanitize(Vec3::new(f32::NAN, f32::INFINITY, -1.0));
+        assert_eq!(c, Vec3::new(0.0, f32::MAX, 0.0));
+    }
+
+    #[test]
+    fn messages_name_the_field() {
+        assert_eq!(
+            check_nonneg("exponent", -1.0).unwrap_err(),
+            "exponent: must be >= 0, got -1"
+        );
+        assert_eq!(
+            check_direction("axis", Vec3::ZERO).unwrap_err(),
+            "axis: must be non-zero, got [0, 0, 0]"
+        );
+        assert!(check_colour("intensity", Vec3::new(1.0, f32::NAN, 0.0))
+            .unwrap_err()
+            .starts_with("intensity: must be finite"));
+    }
 }

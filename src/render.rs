@@ -3,6 +3,7 @@
 use glam::Mat4;
 use serde::Serialize;
 
+use crate::brdf::{Material, ModelKind};
 use crate::error::Result;
 use crate::output::Image;
 use crate::pipeline::{draw, DrawStats, Framebuffer, Instant, RasterState};
@@ -18,6 +19,8 @@ pub struct RenderOptions {
     pub height: u32,
     /// Use this frequency for every object, overriding scene and objects.
     pub shading: Option<Frequency>,
+    /// Use this reflection model for every lit material (see [`Material::with_model`]).
+    pub reflection: Option<ModelKind>,
 }
 
 impl Default for RenderOptions {
@@ -26,6 +29,7 @@ impl Default for RenderOptions {
             width: 800,
             height: 600,
             shading: None,
+            reflection: None,
         }
     }
 }
@@ -47,6 +51,7 @@ pub struct Renderer<'s> {
     scene: &'s Scene,
     world: Vec<Mesh>,
     frequencies: Vec<Frequency>,
+    materials: Vec<Material>,
     fb: Framebuffer,
     view_proj: Mat4,
 }
@@ -75,10 +80,19 @@ impl<'s> Renderer<'s> {
             .iter()
             .map(|o| opts.shading.or(o.shading).unwrap_or(scene.shading))
             .collect();
+        let materials = scene
+            .objects
+            .iter()
+            .map(|o| match opts.reflection {
+                Some(k) => o.material.with_model(k),
+                None => o.material.clone(),
+            })
+            .collect();
         Ok(Renderer {
             scene,
             world,
             frequencies,
+            materials,
             fb,
             view_proj,
         })
@@ -97,9 +111,8 @@ impl<'s> Renderer<'s> {
             clear_ms: (t1 - t0).as_secs_f64() * 1e3,
             ..Default::default()
         };
-        for ((obj, mesh), &freq) in self
-            .scene
-            .objects
+        for ((material, mesh), &freq) in self
+            .materials
             .iter()
             .zip(&self.world)
             .zip(&self.frequencies)
@@ -107,7 +120,7 @@ impl<'s> Renderer<'s> {
             let inputs = SurfaceInputs {
                 positions: &mesh.positions,
                 normals: &mesh.normals,
-                material: &obj.material,
+                material,
                 lighting: &self.scene.lighting,
                 camera: &self.scene.camera,
                 view_proj: self.view_proj,

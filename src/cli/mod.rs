@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
 use illume::render::Renderer;
+use illume::brdf::ModelKind;
 use illume::{Frequency, RenderOptions, Scene};
 
 /// illume — a CPU software rasterizer for the classic illumination models.
@@ -37,6 +38,10 @@ struct RenderArgs {
     /// phong (per fragment). Default: as the scene says (phong for OBJ files).
     #[arg(long)]
     shading: Option<Frequency>,
+    /// Reflection model for every lit material: phong, blinn-phong or cook-torrance
+    /// (exponent n and Beckmann roughness m converted by n = 2/m² − 2). Default: as the scene says.
+    #[arg(long)]
+    reflection: Option<ModelKind>,
     /// Worker threads (default: one per core). Pixels are identical for any count.
     #[arg(long)]
     threads: Option<usize>,
@@ -93,6 +98,7 @@ fn render_in_pool(a: &RenderArgs) -> Result<(), String> {
         width,
         height,
         shading: a.shading,
+        reflection: a.reflection,
     };
     let mut r = Renderer::new(&scene, &opts).map_err(|e| e.to_string())?;
     let warmup = if a.frames > 1 || a.stats { 2 } else { 0 };

@@ -1,5 +1,310 @@
-//! TOML scene files (placeholder).
-use std::path::Path;
-use crate::error::Result;
-/// Load.
-pub fn load(_p: &Path) -> Result<super::Scene> { todo!() }
+//! TOML scene files: camera, lights, materials and objects (OBJ files or primitives with
+//! transforms), each object with its own shading frequency. The format is documented in the
+//! README; `models/showcase.toml` is an example. Unknown keys are errors naming the key, the
+//! file and the line.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use glam::{EulerRot, Mat4, Quat, Vec3};
+use serde::Deserialize;
+
+use super::{obj, primitives, Camera, Object, Projection, Scene};
+use crate::brdf::Material;
+use crate::error::{Error, Result};
+use crate::light::{Light, Lighting};
+use crate::pipeline::CullMode;
+use crate::shading::Frequency;
+
+/// A number (grey) or an `[r, g, b]` array.
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(untagged)]
+enum Rgb {
+    Grey(f32),
+    Rgb([f32; 3]),
+}
+
+impl Rgb {
+    fn vec(self) -> Vec3 {
+        match self {
+            Rgb::Grey(g) => Vec3::splat(g),
+            Rgb::Rgb(c) => Vec3::from(c),
+        }
+    }
+}
+
+/// A number (uniform) or `[x, y, z]`.
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(untagged)]
+enum Scale {
+    Uniform(f32),
+    Axes([f32; 3]),
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+struct SceneSpec {
+    size: Option<[u32; 2]>,
+    background: Option<Rgb>,
+    shading: Option<Frequency>,
+    cull: Option<CullMode>,
+    ambient: Option<Rgb>,
+    camera: Option<CameraSpec>,
+    #[serde(default)]
+    materials: HashMap<String, Material>,
+    #[serde(default, rename = "light")]
+    lights: Vec<Light>,
+    #[serde(default, rename = "object")]
+    objects: Vec<ObjectSpec>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+struct CameraSpec {
+    #[serde(rename = "type", default = "perspective")]
+    kind: String,
+    eye: Option<[f32; 3]>,
+    target: Option<[f32; 3]>,
+    up: Option<[f32; 3]>,
+    fov: Option<f32>,
+    near: Option<f32>,
+    far: Option<f32>,
+    left: Option<f32>,
+    right: Option<f32>,
+    bottom: Option<f32>,
+    top: Option<f32>,
+}
+
+fn perspective() -> String {
+    "perspective".into()
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+enum MaterialRef {
+    Named(String),
+    Inline(Material),
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+struct ObjectSpec {
+    name: Option<String>,
+    mesh: Option<PathBuf>,
+    primitive: Option<String>,
+    stacks: Option<u32>,
+    slices: Option<u32>,
+    divisions: Option<u32>,
+    material: Option<MaterialRef>,
+    #[serde(default)]
+    flat_normals: bool,
+    shading: Option<Frequency>,
+    translate: Option<[f32; 3]>,
+    rotate: Option<[f32; 3]>,
+    scale: Option<Scale>,
+}
+
+/// Loads and validates a scene file.
+pub fn load(path: &Path) -> Result<Scene> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    parse(&text, path)
+}
+
+/// Parses scene text; `path` locates relative mesh paths and names the file in errors.
+pub fn parse(text: &str, path: &Path) -> Result<Scene> {
+    let perr = |line: Option<usize>, message: String| Error::Parse {
+        path: path.to_path_buf(),
+        line,
+        message,
+    };
+    let spec: SceneSpec = toml::from_str(text).map_err(|e| {
+        let line = e
+            .span()
+            .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
+        perr(line, e.message().trim().to_string())
+    })?;
+    let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+
+    let mut objects = Vec::new();
+    let mut prims: HashMap<String, Arc<super::Mesh>> = HashMap::new();
+    for (i, o) in spec.objects.iter().enumerate() {
+        let what = format!("object[{i}]");
+        let material = match &o.material {
+            None => None,
+            Some(MaterialRef::Inline(m)) => Some(m.clone()),
+            Some(MaterialRef::Named(n)) => Some(spec.materials.get(n).cloned().ok_or_else(|| {
+                perr(None, format!("{what}.material: no material named {n:?} in [materials]"))
+            })?),
+        };
+        let transform = transform_of(o);
+        let mut parts: Vec<Object> = match (&o.mesh, &o.primitive) {
+            (Some(_), Some(_)) => {
+                return Err(perr(None, format!("{what}: give either mesh or primitive, not both")))
+            }
+            (None, None) => return Err(perr(None, format!("{what}: needs mesh or primitive"))),
+            (Some(mesh), None) => obj::load_obj_file(&obj::resolve(&base, mesh), o.flat_normals)?,
+            (None, Some(p)) => {
+                let key = format!("{p}/{:?}/{:?}/{:?}/{}", o.stacks, o.slices, o.divisions, o.flat_normals);
+                let mesh = match prims.get(&key) {
+                    Some(m) => m.clone(),
+                    None => {
+                        let mut m = match p.as_str() {
+                            "sphere" => {
+                                let stacks = o.stacks.unwrap_or(32);
+                                let slices = o.slices.unwrap_or(2 * stacks);
+                                check_tessellation(&what, stacks, slices).map_err(|m| perr(None, m))?;
+                                primitives::uv_sphere(stacks, slices)
+                            }
+                            "cube" => primitives::cube(),
+                            "plane" => {
+                                let d = o.divisions.unwrap_or(1);
+                                check_tessellation(&what, d, d).map_err(|m| perr(None, m))?;
+                                primitives::plane(d)
+                            }
+                            other => {
+                                return Err(perr(
+                                    None,
+                                    format!("{what}.primitive: unknown {other:?} (sphere, cube, plane)"),
+                                ))
+                            }
+                        };
+                        if o.flat_normals {
+                            m = m.to_flat();
+                        }
+                        let m = Arc::new(m);
+                        prims.insert(key, m.clone());
+                        m
+                    }
+                };
+                vec![Object {
+                    name: String::new(),
+                    mesh,
+                    material: obj::default_material(),
+                    transform: Mat4::IDENTITY,
+                    shading: None,
+                }]
+            }
+        };
+        let count = parts.len();
+        for (k, part) in parts.iter_mut().enumerate() {
+            if let Some(n) = &o.name {
+                part.name = if count > 1 { format!("{n}#{k}") } else { n.clone() };
+            } else if part.name.is_empty() {
+                part.name = what.clone();
+            }
+            if let Some(m) = &material {
+                part.material = m.clone();
+            }
+            part.transform = transform;
+            part.shading = o.shading;
+        }
+        objects.extend(parts);
+    }
+
+    // No [[light]]: the common scene's white directional light.
+    let lighting = Lighting {
+        ambient: spec.ambient.map(Rgb::vec).unwrap_or(Vec3::ONE),
+        lights: if spec.lights.is_empty() {
+            super::default_lighting().lights
+        } else {
+            spec.lights
+        },
+    };
+    if lighting.ambient.min_element() < 0.0 || !lighting.ambient.is_finite() {
+        return Err(perr(None, "ambient: must be finite and >= 0".into()));
+    }
+    let mut scene = Scene::around(objects).map_err(|e| perr(None, e.to_string()))?;
+    scene.lighting = lighting;
+    if let Some(c) = spec.camera {
+        scene.camera = camera_of(c, &scene.camera).map_err(|m| perr(None, m))?;
+    }
+    if let Some(bg) = spec.background {
+        scene.background = bg.vec();
+    }
+    scene.shading = spec.shading.unwrap_or(Frequency::Phong);
+    scene.cull = spec.cull.unwrap_or(CullMode::Back);
+    if let Some([w, h]) = spec.size {
+        crate::pipeline::check_size(w, h).map_err(|e| perr(None, format!("size: {e}")))?;
+        scene.size = Some((w, h));
+    }
+    scene.validate().map_err(|e| perr(None, e.to_string()))?;
+    Ok(scene)
+}
+
+/// Largest stacks/slices/divisions accepted for a primitive (4096² ≈ 33M triangles).
+pub const MAX_TESSELLATION: u32 = 4096;
+
+fn check_tessellation(what: &str, a: u32, b: u32) -> std::result::Result<(), String> {
+    if a == 0 || b == 0 || a > MAX_TESSELLATION || b > MAX_TESSELLATION {
+        return Err(format!(
+            "{what}: tessellation {a}x{b} outside 1..={MAX_TESSELLATION}"
+        ));
+    }
+    Ok(())
+}
+
+/// Scale, then rotate (degrees about X, then Y, then Z), then translate.
+fn transform_of(o: &ObjectSpec) -> Mat4 {
+    let s = match o.scale {
+        None => Vec3::ONE,
+        Some(Scale::Uniform(s)) => Vec3::splat(s),
+        Some(Scale::Axes(a)) => Vec3::from(a),
+    };
+    let r = o.rotate.map(|[x, y, z]| {
+        Quat::from_euler(EulerRot::ZYX, z.to_radians(), y.to_radians(), x.to_radians())
+    });
+    Mat4::from_scale_rotation_translation(
+        s,
+        r.unwrap_or(Quat::IDENTITY),
+        o.translate.map(Vec3::from).unwrap_or(Vec3::ZERO),
+    )
+}
+
+fn camera_of(c: CameraSpec, fitted: &Camera) -> std::result::Result<Camera, String> {
+    let eye = c.eye.map(Vec3::from).unwrap_or(fitted.eye);
+    let target = c.target.map(Vec3::from).unwrap_or(fitted.target);
+    let up = c.up.map(Vec3::from).unwrap_or(Vec3::Y);
+    let (fit_near, fit_far) = match fitted.projection {
+        Projection::Perspective { near, far, .. } => (near, far),
+        Projection::Orthographic { near, far, .. } => (near, far),
+    };
+    let projection = match c.kind.as_str() {
+        "perspective" => {
+            if c.left.or(c.right).or(c.bottom).or(c.top).is_some() {
+                return Err("camera: left/right/bottom/top are for type = \"orthographic\"".into());
+            }
+            Projection::Perspective {
+                fov_y_deg: c.fov.unwrap_or(45.0),
+                near: c.near.unwrap_or(fit_near),
+                far: c.far.unwrap_or(fit_far),
+            }
+        }
+        "orthographic" => {
+            let need = |v: Option<f32>, n: &str| v.ok_or(format!("camera.{n}: required for an orthographic camera"));
+            if c.fov.is_some() {
+                return Err("camera.fov: only for type = \"perspective\"".into());
+            }
+            Projection::Orthographic {
+                left: need(c.left, "left")?,
+                right: need(c.right, "right")?,
+                bottom: need(c.bottom, "bottom")?,
+                top: need(c.top, "top")?,
+                near: c.near.unwrap_or(0.0),
+                far: c.far.unwrap_or(fit_far.max(100.0)),
+            }
+        }
+        other => return Err(format!("camera.type: unknown {other:?} (perspective, orthographic)")),
+    };
+    let cam = Camera {
+        eye,
+        target,
+        up,
+        projection,
+    };
+    cam.validate()?;
+    Ok(cam)
+}
