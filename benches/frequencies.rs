@@ -16,6 +16,7 @@ fn bunny(c: &mut Criterion) {
             width: 1920,
             height: 1080,
             shading: Some(f),
+            ..Default::default()
         };
         let mut r = Renderer::new(&scene, &opts).unwrap();
         g.bench_function(f.name(), |b| b.iter(|| r.frame()));

@@ -22,8 +22,9 @@ fn main() -> Result<(), illume::Error> {
         .iter()
         .enumerate()
         .map(|(i, &f)| {
-            let mut o = Object::new(f.name(), uv_sphere(8, 16), material.clone())
-                .with_transform(Mat4::from_translation(Vec3::new(2.2 * (i as f32 - 1.0), 0.0, 0.0)));
+            let mut o = Object::new(f.name(), uv_sphere(8, 16), material.clone()).with_transform(
+                Mat4::from_translation(Vec3::new(2.2 * (i as f32 - 1.0), 0.0, 0.0)),
+            );
             o.shading = Some(f);
             o
         })

@@ -127,10 +127,16 @@ impl<'s> Renderer<'s> {
             };
             let n = mesh.positions.len();
             let s = match freq {
-                Frequency::Flat => draw(&mut self.fb, &FlatShader(inputs), n, &mesh.indices, &state),
-                Frequency::Gouraud => {
-                    draw(&mut self.fb, &GouraudShader(inputs), n, &mesh.indices, &state)
+                Frequency::Flat => {
+                    draw(&mut self.fb, &FlatShader(inputs), n, &mesh.indices, &state)
                 }
+                Frequency::Gouraud => draw(
+                    &mut self.fb,
+                    &GouraudShader(inputs),
+                    n,
+                    &mesh.indices,
+                    &state,
+                ),
                 Frequency::Phong => {
                     draw(&mut self.fb, &PhongShader(inputs), n, &mesh.indices, &state)
                 }
@@ -169,4 +175,3 @@ pub fn render_frame(scene: &Scene, opts: &RenderOptions) -> Result<(Image, Frame
     let s = r.frame();
     Ok((r.image(), s))
 }
-

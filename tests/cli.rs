@@ -31,7 +31,16 @@ fn assert_clean_failure(o: &Output, needle: &str, out: &Path) {
 #[test]
 fn renders_showcase_and_obj_with_stats() {
     let out = tmp("show.png");
-    let o = illume(&["render", "-o", out.to_str().unwrap(), "--size", "96x64", "--stats", "--frames", "3"]);
+    let o = illume(&[
+        "render",
+        "-o",
+        out.to_str().unwrap(),
+        "--size",
+        "96x64",
+        "--stats",
+        "--frames",
+        "3",
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let line = String::from_utf8_lossy(&o.stdout);
     for key in [
@@ -52,7 +61,19 @@ fn renders_showcase_and_obj_with_stats() {
     assert_eq!((img.width(), img.height()), (96, 64));
 
     let out = tmp("teapot.png");
-    let o = illume(&["render", "models/teapot/teapot.obj", "-o", out.to_str().unwrap(), "--size", "64x48", "--shading", "gouraud", "--threads", "1", "--linear"]);
+    let o = illume(&[
+        "render",
+        "models/teapot/teapot.obj",
+        "-o",
+        out.to_str().unwrap(),
+        "--size",
+        "64x48",
+        "--shading",
+        "gouraud",
+        "--threads",
+        "1",
+        "--linear",
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(out.exists());
 }
@@ -68,10 +89,20 @@ fn missing_and_malformed_inputs() {
     let o = illume(&["render", bad.to_str().unwrap(), "-o", out.to_str().unwrap()]);
     assert_clean_failure(&o, "bad.obj:3", &out);
 
-    let o = illume(&["render", "tests/data/test-nan.obj", "-o", out.to_str().unwrap()]);
+    let o = illume(&[
+        "render",
+        "tests/data/test-nan.obj",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
     assert_clean_failure(&o, "test-nan.obj:14", &out);
 
-    let o = illume(&["render", "tests/data/invalid_index.obj", "-o", out.to_str().unwrap()]);
+    let o = illume(&[
+        "render",
+        "tests/data/invalid_index.obj",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
     assert_clean_failure(&o, "invalid_index.obj", &out);
 
     let o = illume(&["render", "Cargo.lock", "-o", out.to_str().unwrap()]);
@@ -81,7 +112,11 @@ fn missing_and_malformed_inputs() {
 #[test]
 fn sizes_are_refused_before_allocating() {
     let out = tmp("size.png");
-    for (size, needle) in [("0x10", "at least 1"), ("100000x100000", "limited to 16384"), ("16384x16384", "pixels")] {
+    for (size, needle) in [
+        ("0x10", "at least 1"),
+        ("100000x100000", "limited to 16384"),
+        ("16384x16384", "pixels"),
+    ] {
         let o = illume(&["render", "--size", size, "-o", out.to_str().unwrap()]);
         assert_clean_failure(&o, needle, &out);
     }
@@ -91,25 +126,52 @@ fn sizes_are_refused_before_allocating() {
 fn scene_file_errors_name_key_file_and_line() {
     let out = tmp("scene.png");
     let scene = tmp("unknown-key.toml");
-    std::fs::write(&scene, "shading = \"phong\"\n\n[[object]]\nprimitive = \"sphere\"\ncolour = 3\n").unwrap();
-    let o = illume(&["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    std::fs::write(
+        &scene,
+        "shading = \"phong\"\n\n[[object]]\nprimitive = \"sphere\"\ncolour = 3\n",
+    )
+    .unwrap();
+    let o = illume(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
     assert_clean_failure(&o, "unknown-key.toml:5", &out);
     assert!(String::from_utf8_lossy(&o.stderr).contains("colour"));
 
     let empty = tmp("empty.toml");
     std::fs::write(&empty, "shading = \"flat\"\n").unwrap();
-    let o = illume(&["render", empty.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    let o = illume(&[
+        "render",
+        empty.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
     assert_clean_failure(&o, "no vertices", &out);
 
     let o = illume(&["render", "-o", "/nonexistent-dir/x.png", "--size", "8x8"]);
-    assert_clean_failure(&o, "/nonexistent-dir/x.png", Path::new("/nonexistent-dir/x.png"));
+    assert_clean_failure(
+        &o,
+        "/nonexistent-dir/x.png",
+        Path::new("/nonexistent-dir/x.png"),
+    );
 }
 
 #[test]
 fn help_explains_every_flag() {
     let o = illume(&["render", "--help"]);
     let h = String::from_utf8_lossy(&o.stdout);
-    for flag in ["--output", "--size", "--shading", "--threads", "--linear", "--frames", "--stats", "[INPUT]"] {
+    for flag in [
+        "--output",
+        "--size",
+        "--shading",
+        "--threads",
+        "--linear",
+        "--frames",
+        "--stats",
+        "[INPUT]",
+    ] {
         assert!(h.contains(flag), "{flag} missing from help:\n{h}");
     }
     let o = illume(&["--help"]);

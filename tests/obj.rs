@@ -34,8 +34,14 @@ fn generated_normals_are_unit_and_outward() {
     let (lo, hi) = m.bounds().unwrap();
     let c = (lo + hi) * 0.5;
     // The topmost vertex of a closed-ish scan faces up.
-    let top = (0..m.positions.len()).max_by(|&a, &b| m.positions[a].y.total_cmp(&m.positions[b].y)).unwrap();
-    assert!(m.normals[top].y > 0.5, "normal at the top {:?}", m.normals[top]);
+    let top = (0..m.positions.len())
+        .max_by(|&a, &b| m.positions[a].y.total_cmp(&m.positions[b].y))
+        .unwrap();
+    assert!(
+        m.normals[top].y > 0.5,
+        "normal at the top {:?}",
+        m.normals[top]
+    );
     let _ = c;
 }
 
@@ -48,9 +54,15 @@ fn mtl_maps_onto_phong() {
     assert_eq!(m.kd, Vec3::ONE);
     assert_eq!(m.ks, Vec3::splat(0.1));
     assert!(matches!(m.model, Reflection::Phong { n, .. } if n == 32.0));
-    let cornell = load_obj_file(Path::new("models/cornell-box/CornellBox-Original.obj"), false).unwrap();
+    let cornell = load_obj_file(
+        Path::new("models/cornell-box/CornellBox-Original.obj"),
+        false,
+    )
+    .unwrap();
     // leftWall: Kd 0.63 0.065 0.05.
-    let red = cornell.iter().find(|o| o.material.kd == Vec3::new(0.63, 0.065, 0.05));
+    let red = cornell
+        .iter()
+        .find(|o| o.material.kd == Vec3::new(0.63, 0.065, 0.05));
     assert!(red.is_some(), "the red wall's Kd must come through");
 }
 
@@ -59,15 +71,30 @@ fn illum_0_is_unlit_kd() {
     let dir = std::env::temp_dir().join(format!("illume-illum0-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(dir.join("a.mtl"), "newmtl c\nKd 0.2 0.4 0.6\nillum 0\n").unwrap();
-    std::fs::write(dir.join("a.obj"), "mtllib a.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl c\nf 1 2 3\n").unwrap();
+    std::fs::write(
+        dir.join("a.obj"),
+        "mtllib a.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl c\nf 1 2 3\n",
+    )
+    .unwrap();
     let objs = load_obj_file(&dir.join("a.obj"), false).unwrap();
     assert!(matches!(objs[0].material.model, Reflection::Unlit));
     assert_eq!(objs[0].material.kd, Vec3::new(0.2, 0.4, 0.6));
     // The unlit colour comes out unchanged whatever the light.
     let scene = illume::Scene::around(objs).unwrap();
-    let img = illume::render(&scene, &illume::RenderOptions { width: 64, height: 64, ..Default::default() }).unwrap();
+    let img = illume::render(
+        &scene,
+        &illume::RenderOptions {
+            width: 64,
+            height: 64,
+            ..Default::default()
+        },
+    )
+    .unwrap();
     let c = img.get(20, 40);
-    assert!((c - Vec3::new(0.2, 0.4, 0.6)).abs().max_element() < 1e-6, "{c:?}");
+    assert!(
+        (c - Vec3::new(0.2, 0.4, 0.6)).abs().max_element() < 1e-6,
+        "{c:?}"
+    );
 }
 
 #[test]
@@ -84,23 +111,46 @@ fn flat_normals_on_request() {
 
 #[test]
 fn bad_files_name_file_and_line() {
-    let err = load_obj_file(Path::new("tests/data/test-nan.obj"), false).unwrap_err().to_string();
+    let err = load_obj_file(Path::new("tests/data/test-nan.obj"), false)
+        .unwrap_err()
+        .to_string();
     // `nan` and `inf` parse as floats (line 12 and 13); `1.#IND` on line 14 does not.
     assert!(err.contains("test-nan.obj:14"), "{err}");
     assert!(err.contains("position parse error"), "{err}");
-    let err = load_obj_file(Path::new("tests/data/invalid_index.obj"), false).unwrap_err().to_string();
+    let err = load_obj_file(Path::new("tests/data/invalid_index.obj"), false)
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("invalid_index.obj"), "{err}");
-    let err = load_obj_file(Path::new("tests/data/no-such-file.obj"), false).unwrap_err().to_string();
+    let err = load_obj_file(Path::new("tests/data/no-such-file.obj"), false)
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("no-such-file.obj"), "{err}");
     let dir = std::env::temp_dir().join(format!("illume-bad-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(dir.join("bad.obj"), "v 0 0 0\nv 1 0 0\nv 0 zz 0\nf 1 2 3\n").unwrap();
-    let err = load_obj_file(&dir.join("bad.obj"), false).unwrap_err().to_string();
+    let err = load_obj_file(&dir.join("bad.obj"), false)
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("bad.obj:3"), "{err}");
-    std::fs::write(dir.join("nan.obj"), "v 0 0 0\nv 1 0 0\nv 0 nan 0\nf 1 2 3\n").unwrap();
-    let err = load_obj_file(&dir.join("nan.obj"), false).unwrap_err().to_string();
-    assert!(err.contains("nan.obj:3") && err.contains("non-finite"), "{err}");
-    std::fs::write(dir.join("nomtl.obj"), "mtllib missing.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
-    let err = load_obj_file(&dir.join("nomtl.obj"), false).unwrap_err().to_string();
+    std::fs::write(
+        dir.join("nan.obj"),
+        "v 0 0 0\nv 1 0 0\nv 0 nan 0\nf 1 2 3\n",
+    )
+    .unwrap();
+    let err = load_obj_file(&dir.join("nan.obj"), false)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("nan.obj:3") && err.contains("non-finite"),
+        "{err}"
+    );
+    std::fs::write(
+        dir.join("nomtl.obj"),
+        "mtllib missing.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+    )
+    .unwrap();
+    let err = load_obj_file(&dir.join("nomtl.obj"), false)
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("missing.mtl"), "{err}");
 }

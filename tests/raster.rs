@@ -46,13 +46,21 @@ fn to_clip(p: [f64; 2], w: u32, h: u32) -> Vec4 {
 /// Count of fragments per pixel after drawing `tris` (pixel coordinates) additively.
 fn counts(tris: &[[[f64; 2]; 3]], w: u32, h: u32, cull: CullMode) -> Vec<u32> {
     let clip: Vec<Vec4> = tris.iter().flatten().map(|&p| to_clip(p, w, h)).collect();
-    let idx: Vec<[u32; 3]> = (0..tris.len() as u32).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect();
+    let idx: Vec<[u32; 3]> = (0..tris.len() as u32)
+        .map(|i| [3 * i, 3 * i + 1, 3 * i + 2])
+        .collect();
     let mut fb = Framebuffer::new(w, h).unwrap();
     let shader = Flat {
         clip: &clip,
         value: Vec3::ONE,
     };
-    draw(&mut fb, &shader, clip.len(), &idx, &RasterState { cull, ..COUNT });
+    draw(
+        &mut fb,
+        &shader,
+        clip.len(),
+        &idx,
+        &RasterState { cull, ..COUNT },
+    );
     let mut out = Vec::new();
     for y in 0..h {
         for x in 0..w {
@@ -68,7 +76,12 @@ fn counts(tris: &[[[f64; 2]; 3]], w: u32, h: u32, cull: CullMode) -> Vec<u32> {
 /// integer arithmetic on the 1/256 grid (coordinates scaled by 512 so pixel centres are
 /// integers too).
 fn reference_covered(t: [[f64; 2]; 3], px: u32, py: u32) -> bool {
-    let q = |v: [f64; 2]| [(v[0] * 512.0).round() as i128, (v[1] * 512.0).round() as i128];
+    let q = |v: [f64; 2]| {
+        [
+            (v[0] * 512.0).round() as i128,
+            (v[1] * 512.0).round() as i128,
+        ]
+    };
     let [a, b, c] = t.map(q);
     let s = [px as i128 * 512 + 256, py as i128 * 512 + 256];
     let cross = |p: [i128; 2], q: [i128; 2], r: [i128; 2]| {
@@ -144,12 +157,19 @@ fn coverage_matches_exact_reference_for_random_triangles() {
         for y in 0..h {
             for x in 0..w {
                 let want = reference_covered(v, x, y) as u32;
-                assert_eq!(got[(y * w + x) as usize], want, "triangle {k} {v:?} pixel ({x},{y})");
+                assert_eq!(
+                    got[(y * w + x) as usize],
+                    want,
+                    "triangle {k} {v:?} pixel ({x},{y})"
+                );
                 covered_total += want;
             }
         }
     }
-    assert!(covered_total > 10_000, "the random triangles must cover something");
+    assert!(
+        covered_total > 10_000,
+        "the random triangles must cover something"
+    );
 }
 
 #[test]
@@ -195,7 +215,10 @@ fn fan_around_a_vertex_covers_each_pixel_once() {
     let got = counts(&tris, w, h, CullMode::None);
     for y in 0..h {
         for x in 0..w {
-            let want: u32 = tris.iter().map(|&t| reference_covered(t, x, y) as u32).sum();
+            let want: u32 = tris
+                .iter()
+                .map(|&t| reference_covered(t, x, y) as u32)
+                .sum();
             assert!(want <= 1);
             assert_eq!(got[(y * w + x) as usize], want, "pixel ({x},{y})");
             let (dx, dy) = (x as f64 + 0.5 - 32.0, y as f64 + 0.5 - 32.0);
@@ -216,7 +239,13 @@ fn count_mesh(mesh: &illume::Mesh, cull: CullMode, w: u32, h: u32) -> Vec<u32> {
         clip: &clip,
         value: Vec3::ONE,
     };
-    draw(&mut fb, &s, clip.len(), &mesh.indices, &RasterState { cull, ..COUNT });
+    draw(
+        &mut fb,
+        &s,
+        clip.len(),
+        &mesh.indices,
+        &RasterState { cull, ..COUNT },
+    );
     (0..h)
         .flat_map(|y| (0..w).map(move |x| (x, y)))
         .map(|(x, y)| fb.pixel(x, y).x as u32)
@@ -238,7 +267,10 @@ fn closed_mesh_is_watertight() {
         assert!(inside > 2000);
         for i in 0..both.len() {
             assert!(front[i] <= 1 && back[i] <= 1, "pixel {i} drawn twice");
-            assert_eq!(front[i], back[i], "pixel {i}: front and back silhouettes differ");
+            assert_eq!(
+                front[i], back[i],
+                "pixel {i}: front and back silhouettes differ"
+            );
             assert_eq!(both[i], front[i] + back[i]);
         }
     }
@@ -246,7 +278,13 @@ fn closed_mesh_is_watertight() {
 
 /// Camera at height 1 over the plane y = 0 looking horizontally down −Z.
 fn ground_camera() -> illume::Camera {
-    illume::Camera::perspective(Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.0, 1.0, -1.0), 60.0, 0.05, 100.0)
+    illume::Camera::perspective(
+        Vec3::new(0.0, 1.0, 0.0),
+        Vec3::new(0.0, 1.0, -1.0),
+        60.0,
+        0.05,
+        100.0,
+    )
 }
 
 /// Interpolates world (x, z) across the ground and outputs it as the colour.
@@ -299,10 +337,16 @@ fn near_plane_crossing_and_perspective_correct_interpolation() {
     fb.clear(Vec3::ZERO);
     let stats = draw(
         &mut fb,
-        &Uv { clip: &clip, uv: &uv },
+        &Uv {
+            clip: &clip,
+            uv: &uv,
+        },
         4,
         &[[0, 1, 2], [0, 2, 3]],
-        &RasterState { cull: CullMode::None, ..Default::default() },
+        &RasterState {
+            cull: CullMode::None,
+            ..Default::default()
+        },
     );
     assert!(stats.clipped >= 1, "the quad crosses the near plane");
     let mut checked = 0;
@@ -318,7 +362,11 @@ fn near_plane_crossing_and_perspective_correct_interpolation() {
                     // interpolation is off by far more).
                     let ok = (c.x / c.y - p.x / p.z).abs() < 2e-4
                         && (1.0 / c.y - 1.0 / p.z).abs() < 2e-4;
-                    assert!(ok, "pixel ({x},{y}): got ({}, {}), want ({}, {})", c.x, c.y, p.x, p.z);
+                    assert!(
+                        ok,
+                        "pixel ({x},{y}): got ({}, {}), want ({}, {})",
+                        c.x, c.y, p.x, p.z
+                    );
                     // Depth is the projection of the analytic point.
                     let q = vp * p.extend(1.0);
                     assert!((fb.depth_at(x, y) - q.z / q.w).abs() < 1e-4);
@@ -358,12 +406,26 @@ fn checkerboard_on_receding_plane_matches_analytic_texels() {
         }
     }
     let mut fb = Framebuffer::new(w, h).unwrap();
-    let s = Checker(Uv { clip: &clip, uv: &uv });
-    draw(&mut fb, &s, 4, &[[0, 1, 2], [0, 2, 3]], &RasterState { cull: CullMode::None, ..Default::default() });
+    let s = Checker(Uv {
+        clip: &clip,
+        uv: &uv,
+    });
+    draw(
+        &mut fb,
+        &s,
+        4,
+        &[[0, 1, 2], [0, 2, 3]],
+        &RasterState {
+            cull: CullMode::None,
+            ..Default::default()
+        },
+    );
     let (mut same, mut total) = (0, 0);
     for y in 0..h {
         for x in 0..w {
-            let Some(p) = ground_hit(&cam, x, y, w, h) else { continue };
+            let Some(p) = ground_hit(&cam, x, y, w, h) else {
+                continue;
+            };
             if p.z < -39.0 || p.z > -0.6 || p.x.abs() > 19.0 {
                 continue;
             }
@@ -398,8 +460,17 @@ fn nearer_fragment_wins_regardless_of_draw_order() {
         let items = [(quad(0.3, -0.7), Vec3::X), (quad(0.6, -0.3), Vec3::Y)];
         for &k in &order {
             let (clip, color) = &items[k];
-            let s = Flat { clip, value: *color };
-            draw(&mut fb, &s, 4, &[[0, 1, 2], [0, 2, 3]], &RasterState::default());
+            let s = Flat {
+                clip,
+                value: *color,
+            };
+            draw(
+                &mut fb,
+                &s,
+                4,
+                &[[0, 1, 2], [0, 2, 3]],
+                &RasterState::default(),
+            );
         }
         // Pixel centre in the overlap, x_ndc in (−0.3, 0.3).
         for x in 24..40 {
@@ -413,20 +484,37 @@ fn nearer_fragment_wins_regardless_of_draw_order() {
 #[test]
 fn pixels_are_bit_identical_for_any_thread_count() {
     let scene = illume::Scene::showcase();
-    let opts = illume::RenderOptions { width: 333, height: 177, ..Default::default() };
+    let opts = illume::RenderOptions {
+        width: 333,
+        height: 177,
+        ..Default::default()
+    };
     let mut images = Vec::new();
     for threads in [1, 2, 3, 8] {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
         for f in illume::Frequency::ALL {
-            let o = illume::RenderOptions { shading: Some(f), ..opts };
+            let o = illume::RenderOptions {
+                shading: Some(f),
+                ..opts
+            };
             let img = pool.install(|| illume::render(&scene, &o)).unwrap();
-            let bits: Vec<u32> = img.pixels.iter().flat_map(|p| p.to_array().map(f32::to_bits)).collect();
+            let bits: Vec<u32> = img
+                .pixels
+                .iter()
+                .flat_map(|p| p.to_array().map(f32::to_bits))
+                .collect();
             images.push((threads, f, bits));
         }
     }
     for (t, f, bits) in &images {
         let (_, _, first) = images.iter().find(|(_, g, _)| g == f).unwrap();
-        assert!(bits == first, "{f:?} with {t} threads differs from 1 thread");
+        assert!(
+            bits == first,
+            "{f:?} with {t} threads differs from 1 thread"
+        );
     }
 }
 

@@ -3,8 +3,8 @@
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
-use illume::render::Renderer;
 use illume::brdf::ModelKind;
+use illume::render::Renderer;
 use illume::{Frequency, RenderOptions, Scene};
 
 /// illume — a CPU software rasterizer for the classic illumination models.
@@ -109,7 +109,8 @@ fn render_in_pool(a: &RenderArgs) -> Result<(), String> {
     let t = illume::pipeline::Instant::now();
     let image = r.image();
     let rgb = image.to_rgb8(a.linear);
-    let png = illume::output::encode_png(width, height, &rgb, &a.output).map_err(|e| e.to_string())?;
+    let png =
+        illume::output::encode_png(width, height, &rgb, &a.output).map_err(|e| e.to_string())?;
     let encode_ms = t.elapsed().as_secs_f64() * 1e3;
     illume::output::write_atomic(&a.output, &png).map_err(|e| e.to_string())?;
     if a.stats {

@@ -64,7 +64,11 @@ impl Image {
 
     /// Writes a PNG (sRGB unless `linear`) via a temporary file renamed into place, so a
     /// failure never leaves a partial file behind.
-    pub fn save_png(&self, path: impl AsRef<std::path::Path>, linear: bool) -> crate::error::Result<()> {
+    pub fn save_png(
+        &self,
+        path: impl AsRef<std::path::Path>,
+        linear: bool,
+    ) -> crate::error::Result<()> {
         let path = path.as_ref();
         let bytes = encode_png(self.width, self.height, &self.to_rgb8(linear), path)?;
         write_atomic(path, &bytes)

@@ -30,8 +30,9 @@ const PLANES: [Vec4; 6] = [
 pub fn outcode(p: Vec4) -> u8 {
     let mut code = 0;
     for (i, plane) in PLANES.iter().enumerate() {
-        // `!(d >= 0)` also flags NaN as outside.
-        if !(plane.dot(p) >= 0.0) {
+        // NaN compares false, so it counts as outside.
+        let inside = plane.dot(p) >= 0.0;
+        if !inside {
             code |= 1 << i;
         }
     }
@@ -106,7 +107,11 @@ mod tests {
     #[test]
     fn near_plane_cut_keeps_front_part() {
         // One vertex behind the near plane (z < 0): the quad that remains has z ≥ 0 everywhere.
-        let tri = [v(0.0, 0.0, -1.0, 1.0), v(1.0, 0.0, 1.0, 2.0), v(0.0, 1.0, 1.0, 2.0)];
+        let tri = [
+            v(0.0, 0.0, -1.0, 1.0),
+            v(1.0, 0.0, 1.0, 2.0),
+            v(0.0, 1.0, 1.0, 2.0),
+        ];
         let mut out = [tri[0]; MAX_CLIPPED];
         let n = clip_triangle(tri, outcode(tri[0].pos), &mut out);
         assert_eq!(n, 4);
@@ -119,7 +124,11 @@ mod tests {
 
     #[test]
     fn fully_outside_is_empty() {
-        let tri = [v(0.0, 0.0, -1.0, 1.0), v(1.0, 0.0, -1.0, 2.0), v(0.0, 1.0, -2.0, 2.0)];
+        let tri = [
+            v(0.0, 0.0, -1.0, 1.0),
+            v(1.0, 0.0, -1.0, 2.0),
+            v(0.0, 1.0, -2.0, 2.0),
+        ];
         let mut out = [tri[0]; MAX_CLIPPED];
         assert_eq!(clip_triangle(tri, 1, &mut out), 0);
     }

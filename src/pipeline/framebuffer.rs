@@ -84,15 +84,10 @@ impl Framebuffer {
 
     /// Sets every pixel to `color` and every depth to 1 (the far plane).
     pub fn clear(&mut self, color: Vec3) {
-        super::par::for_each_chunk2(
-            &mut self.color,
-            &mut self.depth,
-            TILE_PIXELS,
-            |_, c, d| {
-                c.fill(color);
-                d.fill(1.0);
-            },
-        );
+        super::par::for_each_chunk2(&mut self.color, &mut self.depth, TILE_PIXELS, |_, c, d| {
+            c.fill(color);
+            d.fill(1.0);
+        });
     }
 
     #[inline]

@@ -25,11 +25,11 @@ use clip::{clip_triangle, outcode, MAX_CLIPPED};
 use setup::{setup, Setup, Triangle};
 use vertex::ClipVertex;
 
+#[cfg(not(target_arch = "wasm32"))]
+pub use std::time::Instant;
 /// Wall-clock time source: `performance.now()` on wasm (std's panics there), std elsewhere.
 #[cfg(target_arch = "wasm32")]
 pub use web_time::Instant;
-#[cfg(not(target_arch = "wasm32"))]
-pub use std::time::Instant;
 
 /// Counters and stage times of one or more draws (times in milliseconds).
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
@@ -183,7 +183,14 @@ fn front_end<S: Shader>(
         if any == 0 {
             let face = shader.face(*idx);
             let pos = [v[0].pos, v[1].pos, v[2].pos];
-            match setup(pos, [v[0].var, v[1].var, v[2].var], face, width, height, cull) {
+            match setup(
+                pos,
+                [v[0].var, v[1].var, v[2].var],
+                face,
+                width,
+                height,
+                cull,
+            ) {
                 Setup::Ready(tri) => ch.tris.push(tri),
                 Setup::Empty | Setup::Culled => ch.culled += 1,
             }

@@ -129,7 +129,11 @@ fn block<S: Shader, const FULL: bool>(
                     }
                     // Perspective-correct weights: interpolate attribute/w and 1/w linearly
                     // in screen space, then divide (Heckbert & Moreton 1991).
-                    let q = [l[0] * tri.inv_w[0], l[1] * tri.inv_w[1], l[2] * tri.inv_w[2]];
+                    let q = [
+                        l[0] * tri.inv_w[0],
+                        l[1] * tri.inv_w[1],
+                        l[2] * tri.inv_w[2],
+                    ];
                     let s = 1.0 / (q[0] + q[1] + q[2]);
                     let var = S::Varyings::weighted(
                         [&tri.var[0], &tri.var[1], &tri.var[2]],

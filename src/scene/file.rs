@@ -136,19 +136,30 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene> {
         let material = match &o.material {
             None => None,
             Some(MaterialRef::Inline(m)) => Some(m.clone()),
-            Some(MaterialRef::Named(n)) => Some(spec.materials.get(n).cloned().ok_or_else(|| {
-                perr(None, format!("{what}.material: no material named {n:?} in [materials]"))
-            })?),
+            Some(MaterialRef::Named(n)) => {
+                Some(spec.materials.get(n).cloned().ok_or_else(|| {
+                    perr(
+                        None,
+                        format!("{what}.material: no material named {n:?} in [materials]"),
+                    )
+                })?)
+            }
         };
         let transform = transform_of(o);
         let mut parts: Vec<Object> = match (&o.mesh, &o.primitive) {
             (Some(_), Some(_)) => {
-                return Err(perr(None, format!("{what}: give either mesh or primitive, not both")))
+                return Err(perr(
+                    None,
+                    format!("{what}: give either mesh or primitive, not both"),
+                ))
             }
             (None, None) => return Err(perr(None, format!("{what}: needs mesh or primitive"))),
             (Some(mesh), None) => obj::load_obj_file(&obj::resolve(&base, mesh), o.flat_normals)?,
             (None, Some(p)) => {
-                let key = format!("{p}/{:?}/{:?}/{:?}/{}", o.stacks, o.slices, o.divisions, o.flat_normals);
+                let key = format!(
+                    "{p}/{:?}/{:?}/{:?}/{}",
+                    o.stacks, o.slices, o.divisions, o.flat_normals
+                );
                 let mesh = match prims.get(&key) {
                     Some(m) => m.clone(),
                     None => {
@@ -156,7 +167,8 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene> {
                             "sphere" => {
                                 let stacks = o.stacks.unwrap_or(32);
                                 let slices = o.slices.unwrap_or(2 * stacks);
-                                check_tessellation(&what, stacks, slices).map_err(|m| perr(None, m))?;
+                                check_tessellation(&what, stacks, slices)
+                                    .map_err(|m| perr(None, m))?;
                                 primitives::uv_sphere(stacks, slices)
                             }
                             "cube" => primitives::cube(),
@@ -168,7 +180,9 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene> {
                             other => {
                                 return Err(perr(
                                     None,
-                                    format!("{what}.primitive: unknown {other:?} (sphere, cube, plane)"),
+                                    format!(
+                                        "{what}.primitive: unknown {other:?} (sphere, cube, plane)"
+                                    ),
                                 ))
                             }
                         };
@@ -192,7 +206,11 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene> {
         let count = parts.len();
         for (k, part) in parts.iter_mut().enumerate() {
             if let Some(n) = &o.name {
-                part.name = if count > 1 { format!("{n}#{k}") } else { n.clone() };
+                part.name = if count > 1 {
+                    format!("{n}#{k}")
+                } else {
+                    n.clone()
+                };
             } else if part.name.is_empty() {
                 part.name = what.clone();
             }
@@ -255,7 +273,12 @@ fn transform_of(o: &ObjectSpec) -> Mat4 {
         Some(Scale::Axes(a)) => Vec3::from(a),
     };
     let r = o.rotate.map(|[x, y, z]| {
-        Quat::from_euler(EulerRot::ZYX, z.to_radians(), y.to_radians(), x.to_radians())
+        Quat::from_euler(
+            EulerRot::ZYX,
+            z.to_radians(),
+            y.to_radians(),
+            x.to_radians(),
+        )
     });
     Mat4::from_scale_rotation_translation(
         s,
@@ -284,7 +307,9 @@ fn camera_of(c: CameraSpec, fitted: &Camera) -> std::result::Result<Camera, Stri
             }
         }
         "orthographic" => {
-            let need = |v: Option<f32>, n: &str| v.ok_or(format!("camera.{n}: required for an orthographic camera"));
+            let need = |v: Option<f32>, n: &str| {
+                v.ok_or(format!("camera.{n}: required for an orthographic camera"))
+            };
             if c.fov.is_some() {
                 return Err("camera.fov: only for type = \"perspective\"".into());
             }
@@ -297,7 +322,11 @@ fn camera_of(c: CameraSpec, fitted: &Camera) -> std::result::Result<Camera, Stri
                 far: c.far.unwrap_or(fit_far.max(100.0)),
             }
         }
-        other => return Err(format!("camera.type: unknown {other:?} (perspective, orthographic)")),
+        other => {
+            return Err(format!(
+                "camera.type: unknown {other:?} (perspective, orthographic)"
+            ))
+        }
     };
     let cam = Camera {
         eye,

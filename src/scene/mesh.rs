@@ -53,12 +53,17 @@ impl Mesh {
         let mut out = Mesh {
             positions: Vec::with_capacity(self.indices.len() * 3),
             normals: Vec::with_capacity(self.indices.len() * 3),
-            uvs: self.uvs.as_ref().map(|_| Vec::with_capacity(self.indices.len() * 3)),
+            uvs: self
+                .uvs
+                .as_ref()
+                .map(|_| Vec::with_capacity(self.indices.len() * 3)),
             indices: Vec::with_capacity(self.indices.len()),
         };
         for (k, t) in self.indices.iter().enumerate() {
             let p = t.map(|i| self.positions[i as usize]);
-            let n = face_normal(p[0], p[1], p[2]).try_normalize().unwrap_or(Vec3::Z);
+            let n = face_normal(p[0], p[1], p[2])
+                .try_normalize()
+                .unwrap_or(Vec3::Z);
             for (j, &i) in t.iter().enumerate() {
                 out.positions.push(p[j]);
                 out.normals.push(n);
@@ -76,7 +81,11 @@ impl Mesh {
     pub fn transformed(&self, m: Mat4) -> Mesh {
         let nm = Mat3::from_mat4(m).inverse().transpose();
         Mesh {
-            positions: self.positions.iter().map(|&p| m.transform_point3(p)).collect(),
+            positions: self
+                .positions
+                .iter()
+                .map(|&p| m.transform_point3(p))
+                .collect(),
             normals: self
                 .normals
                 .iter()
@@ -127,7 +136,11 @@ impl Mesh {
             }
         }
         let n = self.positions.len() as u64;
-        if let Some(t) = self.indices.iter().position(|t| t.iter().any(|&i| i as u64 >= n)) {
+        if let Some(t) = self
+            .indices
+            .iter()
+            .position(|t| t.iter().any(|&i| i as u64 >= n))
+        {
             return bad(format!(
                 "triangle {} indexes vertex {:?} of {n}",
                 t + 1,

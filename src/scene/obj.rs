@@ -25,7 +25,6 @@ fn options() -> tobj::LoadOptions {
         single_index: true,
         ignore_points: true,
         ignore_lines: true,
-        ..Default::default()
     }
 }
 
@@ -117,14 +116,12 @@ pub fn load_obj_bytes(
             } else {
                 Vec::new()
             },
-            uvs: (m.texcoords.len() / 2 == positions.len() && !m.texcoords.is_empty()).then(
-                || {
-                    m.texcoords
-                        .chunks_exact(2)
-                        .map(|t| Vec2::new(t[0], t[1]))
-                        .collect()
-                },
-            ),
+            uvs: (m.texcoords.len() / 2 == positions.len() && !m.texcoords.is_empty()).then(|| {
+                m.texcoords
+                    .chunks_exact(2)
+                    .map(|t| Vec2::new(t[0], t[1]))
+                    .collect()
+            }),
             positions,
             indices,
         };
@@ -143,7 +140,7 @@ pub fn load_obj_bytes(
             Error::InvalidScene(msg) => parse_err(locate_nonfinite(&text), msg),
             other => other,
         })?;
-        if !has_normals || mesh.normals.iter().any(|n| *n == Vec3::ZERO) {
+        if !has_normals || mesh.normals.contains(&Vec3::ZERO) {
             mesh.compute_smooth_normals();
         }
         if flat {
@@ -201,23 +198,24 @@ fn locate_obj(text: &str, e: &tobj::LoadError) -> Option<usize> {
         }
         _ => return None,
     };
-    text.lines().position(|l| {
-        let mut it = l.split_whitespace();
-        if it.next() != Some(tag) {
-            return false;
-        }
-        let rest: Vec<&str> = it.collect();
-        if tag == "f" {
-            rest.len() < 3
-                || rest.iter().any(|c| {
-                    c.split('/')
-                        .any(|x| !x.is_empty() && x.parse::<i64>().map_or(true, |i| i == 0))
-                })
-        } else {
-            rest.len() < arity || rest.iter().take(arity).any(|x| x.parse::<f32>().is_err())
-        }
-    })
-    .map(|i| i + 1)
+    text.lines()
+        .position(|l| {
+            let mut it = l.split_whitespace();
+            if it.next() != Some(tag) {
+                return false;
+            }
+            let rest: Vec<&str> = it.collect();
+            if tag == "f" {
+                rest.len() < 3
+                    || rest.iter().any(|c| {
+                        c.split('/')
+                            .any(|x| !x.is_empty() && x.parse::<i64>().map_or(true, |i| i == 0))
+                    })
+            } else {
+                rest.len() < arity || rest.iter().take(arity).any(|x| x.parse::<f32>().is_err())
+            }
+        })
+        .map(|i| i + 1)
 }
 
 fn locate_face_out_of_bounds(text: &str) -> Option<usize> {
@@ -251,7 +249,10 @@ fn locate_nonfinite(text: &str) -> Option<usize> {
         .position(|l| {
             let mut it = l.split_whitespace();
             matches!(it.next(), Some("v") | Some("vn"))
-                && it.any(|x| x.parse::<f32>().map_or(true, |f| !f.is_finite() || f.abs() > 1e30))
+                && it.any(|x| {
+                    x.parse::<f32>()
+                        .map_or(true, |f| !f.is_finite() || f.abs() > 1e30)
+                })
         })
         .map(|i| i + 1)
 }
@@ -260,10 +261,12 @@ fn locate_mtl(text: &str) -> Option<usize> {
     text.lines()
         .position(|l| {
             let mut it = l.split_whitespace();
-            matches!(it.next(), Some("Ka" | "Kd" | "Ks" | "Ke" | "Ns" | "Ni" | "d"))
-                && it
-                    .take_while(|x| !x.starts_with('#'))
-                    .any(|x| x.parse::<f32>().is_err())
+            matches!(
+                it.next(),
+                Some("Ka" | "Kd" | "Ks" | "Ke" | "Ns" | "Ni" | "d")
+            ) && it
+                .take_while(|x| !x.starts_with('#'))
+                .any(|x| x.parse::<f32>().is_err())
         })
         .map(|i| i + 1)
 }

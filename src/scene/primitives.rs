@@ -23,7 +23,10 @@ pub fn uv_sphere(stacks: u32, slices: u32) -> Mesh {
                 theta.cos(),
                 theta.sin() * phi.cos(),
             ));
-            uvs.push(Vec2::new(j as f32 / slices as f32, i as f32 / stacks as f32));
+            uvs.push(Vec2::new(
+                j as f32 / slices as f32,
+                i as f32 / stacks as f32,
+            ));
         }
     }
     positions.push(-Vec3::Y);
@@ -36,7 +39,12 @@ pub fn uv_sphere(stacks: u32, slices: u32) -> Mesh {
     }
     for i in 1..stacks - 1 {
         for j in 0..slices {
-            let (a, b, c, d) = (ring(i, j), ring(i + 1, j), ring(i + 1, j + 1), ring(i, j + 1));
+            let (a, b, c, d) = (
+                ring(i, j),
+                ring(i + 1, j),
+                ring(i + 1, j + 1),
+                ring(i, j + 1),
+            );
             indices.push([a, b, c]);
             indices.push([a, c, d]);
         }
@@ -86,7 +94,8 @@ pub fn plane(n: u32) -> Mesh {
     for i in 0..=n {
         for j in 0..=n {
             let (s, t) = (j as f32 / n as f32, i as f32 / n as f32);
-            m.positions.push(Vec3::new(2.0 * s - 1.0, 0.0, 2.0 * t - 1.0));
+            m.positions
+                .push(Vec3::new(2.0 * s - 1.0, 0.0, 2.0 * t - 1.0));
             m.normals.push(Vec3::Y);
             m.uvs.as_mut().unwrap().push(Vec2::new(s, t));
         }

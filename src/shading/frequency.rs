@@ -45,7 +45,9 @@ impl std::str::FromStr for Frequency {
             "flat" => Ok(Frequency::Flat),
             "gouraud" => Ok(Frequency::Gouraud),
             "phong" => Ok(Frequency::Phong),
-            _ => Err(format!("unknown shading frequency {s:?} (flat, gouraud, phong)")),
+            _ => Err(format!(
+                "unknown shading frequency {s:?} (flat, gouraud, phong)"
+            )),
         }
     }
 }
@@ -99,7 +101,8 @@ impl Shader for FlatShader<'_> {
         let [a, b, c] = t.map(|i| self.0.positions[i as usize]);
         let mut n = (b - a).cross(c - a);
         // A sliver too thin for a cross product: fall back to the mean vertex normal.
-        if !(n.length_squared() > 0.0) {
+        let usable = n.length_squared() > 0.0; // false for zero and NaN
+        if !usable {
             n = t.iter().map(|&i| self.0.normals[i as usize]).sum::<Vec3>();
         }
         self.0.illuminate((a + b + c) / 3.0, n.normalize_or_zero())
