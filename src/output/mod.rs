@@ -34,6 +34,31 @@ pub fn to_u8(c: f32) -> u8 {
     (c.clamp(0.0, 1.0) * 255.0 + 0.5) as u8
 }
 
+/// Linear thresholds of the 8-bit sRGB codes: code k covers [T[k−1], T[k]), with
+/// T[k] = srgb_to_linear((k + 0.5) / 255). A binary search over them is the rounding of
+/// `linear_to_srgb(c)·255` without a `powf` per channel.
+fn srgb_thresholds() -> &'static [f32; 255] {
+    static T: std::sync::OnceLock<[f32; 255]> = std::sync::OnceLock::new();
+    T.get_or_init(|| {
+        std::array::from_fn(|k| {
+            let s = (k as f64 + 0.5) / 255.0;
+            (if s <= 0.040_45 {
+                s / 12.92
+            } else {
+                ((s + 0.055) / 1.055).powf(2.4)
+            }) as f32
+        })
+    })
+}
+
+/// Linear [0, 1] → 8-bit sRGB code, rounding to nearest (NaN → 0).
+#[inline]
+pub fn linear_to_srgb8(c: f32) -> u8 {
+    let t = srgb_thresholds();
+    // partition_point: number of thresholds ≤ c, i.e. the code.
+    t.partition_point(|&x| x <= c) as u8
+}
+
 /// A rendered image: linear RGB, row-major, row 0 at the top.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Image {
@@ -56,7 +81,7 @@ impl Image {
         let mut out = Vec::with_capacity(self.pixels.len() * 3);
         for p in &self.pixels {
             for c in p.to_array() {
-                out.push(to_u8(if linear { c } else { linear_to_srgb(c) }));
+                out.push(if linear { to_u8(c) } else { linear_to_srgb8(c) });
             }
         }
         out
@@ -85,6 +110,17 @@ mod tests {
         assert!((linear_to_srgb(1.0) - 1.0).abs() < 1e-6);
         // 18 % grey encodes to about 46 % (IEC 61966-2-1).
         assert!((linear_to_srgb(0.18) - 0.4614).abs() < 1e-3);
+        // The table lookup rounds like the formula (away from the exact thresholds).
+        for i in 0..=100_000 {
+            let c = i as f32 / 100_000.0;
+            let exact = linear_to_srgb(c) * 255.0 + 0.5;
+            if (exact - exact.round()).abs() > 1e-3 {
+                assert_eq!(linear_to_srgb8(c), to_u8(linear_to_srgb(c)), "{c}");
+            }
+        }
+        assert_eq!(linear_to_srgb8(f32::NAN), 0);
+        assert_eq!(linear_to_srgb8(-1.0), 0);
+        assert_eq!(linear_to_srgb8(7.0), 255);
         for i in 0..=255 {
             let c = i as f32 / 255.0;
             assert_eq!(to_u8(linear_to_srgb(srgb_to_linear(c))), i as u8);

@@ -110,8 +110,11 @@ impl Framebuffer {
     pub fn to_rows(&self) -> Vec<Vec3> {
         let mut out = Vec::with_capacity((self.width * self.height) as usize);
         for y in 0..self.height {
-            for x in 0..self.width {
-                out.push(self.pixel(x, y));
+            for tx in 0..self.tiles_x {
+                let x0 = tx * TILE;
+                let n = (self.width - x0).min(TILE) as usize;
+                let start = self.offset(x0, y);
+                out.extend_from_slice(&self.color[start..start + n]);
             }
         }
         out

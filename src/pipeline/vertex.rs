@@ -14,24 +14,12 @@ pub struct ClipVertex<V> {
     pub var: V,
 }
 
-const CHUNK: usize = 4096;
-
-/// Runs `shader.vertex` for indices `0..count`, in parallel chunks, results in index order.
+/// Runs `shader.vertex` for indices `0..count` in parallel, results in index order.
 pub fn run<S: Shader>(shader: &S, count: usize) -> Vec<ClipVertex<S::Varyings>> {
-    let chunks = count.div_ceil(CHUNK);
-    let parts = super::par::map(chunks, |c| {
-        let lo = c * CHUNK;
-        let hi = (lo + CHUNK).min(count);
-        (lo..hi)
-            .map(|i| {
-                let (pos, var) = shader.vertex(i as u32);
-                ClipVertex { pos, var }
-            })
-            .collect::<Vec<_>>()
+    let mut out = Vec::new();
+    super::par::map_into(count, &mut out, |i| {
+        let (pos, var) = shader.vertex(i as u32);
+        ClipVertex { pos, var }
     });
-    let mut out = Vec::with_capacity(count);
-    for p in parts {
-        out.extend(p);
-    }
     out
 }
