@@ -23,6 +23,8 @@
 
 pub mod brdf;
 pub mod error;
+#[cfg(feature = "tools")]
+pub mod figures;
 pub mod illumination;
 pub mod light;
 pub mod output;
@@ -30,6 +32,8 @@ pub mod pipeline;
 pub mod render;
 pub mod scene;
 pub mod shading;
+#[cfg(feature = "web")]
+pub mod web;
 
 pub use brdf::{Material, Reflection};
 pub use error::Error;

@@ -20,6 +20,30 @@ enum Command {
     /// Render an OBJ mesh (in the peers' common scene), a TOML scene file, or the built-in
     /// showcase to a PNG.
     Render(RenderArgs),
+    /// Reproduce the lecture's figures (Foley et al. 16.3, 16.4, 16.10, 16.14, 16.15, 16.44)
+    /// as labelled PNG sheets plus an index.html.
+    Figures(FiguresArgs),
+}
+
+/// Arguments of `illume figures`.
+#[derive(Args, Debug)]
+struct FiguresArgs {
+    /// Output folder (created if missing).
+    #[arg(long, default_value = "figures")]
+    out: PathBuf,
+    /// Only this figure, e.g. 16.15.
+    #[arg(long)]
+    only: Option<String>,
+    /// Panel edge in pixels (16..=1024).
+    #[arg(long, default_value_t = 160)]
+    panel: u32,
+    /// sRGB-encode the sheets (default: linear values, unencoded, as the book's photographs of
+    /// frame buffers show them).
+    #[arg(long)]
+    srgb: bool,
+    /// Worker threads (default: one per core).
+    #[arg(long)]
+    threads: Option<usize>,
 }
 
 /// Arguments of `illume render`.
@@ -73,16 +97,37 @@ pub fn run() -> Result<(), String> {
     let cli = Cli::parse();
     match cli.command {
         Command::Render(a) => render(a),
+        Command::Figures(a) => figures(a),
     }
 }
 
-fn render(a: RenderArgs) -> Result<(), String> {
-    let threads = a.threads.unwrap_or(0);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
+fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, String> {
+    let n = threads.unwrap_or(0);
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(n)
         .build()
-        .map_err(|e| format!("cannot start {threads} threads: {e}"))?;
-    pool.install(|| render_in_pool(&a))
+        .map_err(|e| format!("cannot start {n} threads: {e}"))
+}
+
+fn render(a: RenderArgs) -> Result<(), String> {
+    pool(a.threads)?.install(|| render_in_pool(&a))
+}
+
+fn figures(a: FiguresArgs) -> Result<(), String> {
+    let t = illume::pipeline::Instant::now();
+    let written = pool(a.threads)?
+        .install(|| illume::figures::write(&a.out, a.only.as_deref(), a.panel, !a.srgb))
+        .map_err(|e| e.to_string())?;
+    for w in &written {
+        println!("{} ({}x{})", w.path.display(), w.size.0, w.size.1);
+    }
+    println!(
+        "{} (index) — {} figure(s) in {:.2} s",
+        a.out.join("index.html").display(),
+        written.len(),
+        t.elapsed().as_secs_f64()
+    );
+    Ok(())
 }
 
 fn render_in_pool(a: &RenderArgs) -> Result<(), String> {
