@@ -27,11 +27,15 @@ pub mod error;
 pub mod figures;
 pub mod illumination;
 pub mod light;
+pub mod metrics;
 pub mod output;
 pub mod pipeline;
+pub mod reference;
 pub mod render;
 pub mod scene;
 pub mod shading;
+#[cfg(feature = "tools")]
+pub mod sweep;
 #[cfg(feature = "web")]
 pub mod web;
 

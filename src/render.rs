@@ -8,7 +8,9 @@ use crate::error::Result;
 use crate::output::Image;
 use crate::pipeline::{draw, DrawStats, Framebuffer, Instant, RasterState};
 use crate::scene::{Mesh, Scene};
-use crate::shading::{FlatShader, Frequency, GouraudShader, PhongShader, SurfaceInputs};
+use crate::shading::{
+    prefers_fragments, AutoShader, FlatShader, Frequency, GouraudShader, PhongShader, SurfaceInputs,
+};
 
 /// Size and overrides for a render.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -21,6 +23,8 @@ pub struct RenderOptions {
     pub shading: Option<Frequency>,
     /// Use this reflection model for every lit material (see [`Material::with_model`]).
     pub reflection: Option<ModelKind>,
+    /// Error budget of the `auto` frequency, per channel on clamped linear values.
+    pub max_error: f32,
 }
 
 impl Default for RenderOptions {
@@ -30,6 +34,7 @@ impl Default for RenderOptions {
             height: 600,
             shading: None,
             reflection: None,
+            max_error: crate::shading::DEFAULT_BUDGET,
         }
     }
 }
@@ -54,6 +59,7 @@ pub struct Renderer<'s> {
     materials: Vec<Material>,
     fb: Framebuffer,
     view_proj: Mat4,
+    max_error: f32,
 }
 
 impl<'s> Renderer<'s> {
@@ -95,6 +101,7 @@ impl<'s> Renderer<'s> {
             materials,
             fb,
             view_proj,
+            max_error: opts.max_error,
         })
     }
 
@@ -140,6 +147,16 @@ impl<'s> Renderer<'s> {
                 Frequency::Phong => {
                     draw(&mut self.fb, &PhongShader(inputs), n, &mesh.indices, &state)
                 }
+                Frequency::Auto => {
+                    let (w, h) = (self.fb.width(), self.fb.height());
+                    let tris = mesh.indices.len();
+                    if prefers_fragments(&mesh.positions, tris, self.view_proj, w, h) {
+                        draw(&mut self.fb, &PhongShader(inputs), n, &mesh.indices, &state)
+                    } else {
+                        let shader = AutoShader::new(inputs, self.max_error, w, h);
+                        draw(&mut self.fb, &shader, n, &mesh.indices, &state)
+                    }
+                }
             };
             stats.draw.add(&s);
         }
@@ -154,6 +171,16 @@ impl<'s> Renderer<'s> {
             height: self.fb.height(),
             pixels: self.fb.to_rows(),
         }
+    }
+
+    /// Which pixels some triangle covered in the last frame (depth below the far plane),
+    /// row-major.
+    pub fn coverage(&self) -> Vec<bool> {
+        let fb = &self.fb;
+        (0..fb.height())
+            .flat_map(|y| (0..fb.width()).map(move |x| (x, y)))
+            .map(|(x, y)| fb.depth_at(x, y) < 1.0)
+            .collect()
     }
 
     /// The framebuffer.

@@ -23,6 +23,45 @@ enum Command {
     /// Reproduce the lecture's figures (Foley et al. 16.3, 16.4, 16.10, 16.14, 16.15, 16.44)
     /// as labelled PNG sheets plus an index.html.
     Figures(FiguresArgs),
+    /// Time every shading frequency against the analytic reference: scenes × tessellation ×
+    /// frequency × resolution → sweep.csv, sweep.json and speed-vs-error charts (SVG, PNG).
+    Sweep(SweepArgs),
+    /// Print the error metrics (RMSE, max, PSNR linear/sRGB, fraction off by > 1/255) of
+    /// A against B, two PNG files of the same size (their 8-bit values read as sRGB).
+    Compare(CompareArgs),
+}
+
+/// Arguments of `illume sweep`.
+#[derive(Args, Debug)]
+struct SweepArgs {
+    /// Built-in scene to sweep (repeatable): highlight, spot, copper, area. Default: all.
+    #[arg(long = "scene")]
+    scenes: Vec<String>,
+    /// Fewer tessellation levels and repeats, one resolution (256²): well under a minute.
+    #[arg(long)]
+    quick: bool,
+    /// Square resolutions to sweep (repeatable), e.g. --resolution 512. Default: 256, 512,
+    /// 1024 (quick: 256).
+    #[arg(long = "resolution")]
+    resolutions: Vec<u32>,
+    /// Error budget of the auto frequency, in 1/255 units.
+    #[arg(long, default_value_t = 2.0)]
+    max_error: f32,
+    /// Output folder.
+    #[arg(long, default_value = "sweep")]
+    out: PathBuf,
+    /// Worker threads (default: one per core).
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+/// Arguments of `illume compare`.
+#[derive(Args, Debug)]
+struct CompareArgs {
+    /// First image.
+    a: PathBuf,
+    /// Second image (the reference).
+    b: PathBuf,
 }
 
 /// Arguments of `illume figures`.
@@ -59,13 +98,17 @@ struct RenderArgs {
     #[arg(long, value_parser = parse_size)]
     size: Option<(u32, u32)>,
     /// Shading frequency for every object: flat (per face), gouraud (per vertex),
-    /// phong (per fragment). Default: as the scene says (phong for OBJ files).
+    /// phong (per fragment), auto (per vertex or per fragment, triangle by triangle, within
+    /// --max-error). Default: as the scene says (phong for OBJ files).
     #[arg(long)]
     shading: Option<Frequency>,
     /// Reflection model for every lit material: phong, blinn-phong or cook-torrance
     /// (exponent n and Beckmann roughness m converted by n = 2/m² − 2). Default: as the scene says.
     #[arg(long)]
     reflection: Option<ModelKind>,
+    /// Error budget of --shading auto, per channel, in 1/255 units of clamped linear values.
+    #[arg(long, default_value_t = 2.0)]
+    max_error: f32,
     /// Worker threads (default: one per core). Pixels are identical for any count.
     #[arg(long)]
     threads: Option<usize>,
@@ -98,6 +141,8 @@ pub fn run() -> Result<(), String> {
     match cli.command {
         Command::Render(a) => render(a),
         Command::Figures(a) => figures(a),
+        Command::Sweep(a) => sweep(a),
+        Command::Compare(a) => compare(a),
     }
 }
 
@@ -111,6 +156,108 @@ fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, String> {
 
 fn render(a: RenderArgs) -> Result<(), String> {
     pool(a.threads)?.install(|| render_in_pool(&a))
+}
+
+fn sweep(a: SweepArgs) -> Result<(), String> {
+    use illume::sweep::{BuiltIn, Plan};
+    let mut plan = Plan::new(a.quick);
+    if !a.scenes.is_empty() {
+        plan.scenes = a
+            .scenes
+            .iter()
+            .map(|s| {
+                BuiltIn::from_name(s).ok_or_else(|| {
+                    format!("unknown sweep scene {s:?} (highlight, spot, copper, area)")
+                })
+            })
+            .collect::<Result<_, _>>()?;
+    }
+    if !a.resolutions.is_empty() {
+        for &r in &a.resolutions {
+            illume::pipeline::check_size(r, r).map_err(|e| e.to_string())?;
+        }
+        plan.resolutions = a.resolutions.clone();
+    }
+    plan.max_error = a.max_error / 255.0;
+    let bar = indicatif::ProgressBar::new(plan.cells() as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} cells, {elapsed} {msg}")
+            .map_err(|e| e.to_string())?,
+    );
+    let t = illume::pipeline::Instant::now();
+    let cells = pool(a.threads)?
+        .install(|| {
+            illume::sweep::run(&plan, |_, _, c| {
+                bar.set_message(format!("{} {} {}", c.scene, c.tessellation, c.frequency));
+                bar.inc(1);
+            })
+        })
+        .map_err(|e| e.to_string())?;
+    bar.finish_and_clear();
+    let charts = illume::sweep::write(&cells, &a.out).map_err(|e| e.to_string())?;
+    println!(
+        "{:<10} {:>10} {:>8} {:>5} {:>10} {:>11} {:>9} {:>8}",
+        "scene", "tess", "freq", "res", "ms", "rmse", "psnr_srgb", ">1/255"
+    );
+    for c in &cells {
+        println!(
+            "{:<10} {:>10} {:>8} {:>5} {:>10.3} {:>11.3e} {:>9.2} {:>7.2}%",
+            c.scene,
+            c.tessellation,
+            c.frequency,
+            c.resolution,
+            c.median_ms,
+            c.error.rmse,
+            c.error.psnr_srgb,
+            100.0 * c.error.frac_over_1_255
+        );
+    }
+    println!(
+        "{} cells in {:.1} s → {}, {}, {} charts",
+        cells.len(),
+        t.elapsed().as_secs_f64(),
+        a.out.join("sweep.csv").display(),
+        a.out.join("sweep.json").display(),
+        charts.len()
+    );
+    Ok(())
+}
+
+fn compare(a: CompareArgs) -> Result<(), String> {
+    let load = |p: &PathBuf| -> Result<illume::Image, String> {
+        let img = image::open(p)
+            .map_err(|e| format!("{}: {e}", p.display()))?
+            .to_rgb8();
+        let pixels = img
+            .pixels()
+            .map(|px| {
+                glam::Vec3::from(px.0.map(|c| illume::output::srgb_to_linear(c as f32 / 255.0)))
+            })
+            .collect();
+        Ok(illume::Image {
+            width: img.width(),
+            height: img.height(),
+            pixels,
+        })
+    };
+    let (x, y) = (load(&a.a)?, load(&a.b)?);
+    if (x.width, x.height) != (y.width, y.height) {
+        return Err(format!(
+            "sizes differ: {}x{} against {}x{}",
+            x.width, x.height, y.width, y.height
+        ));
+    }
+    let s = illume::metrics::compare(&x, &y, None, None);
+    println!(
+        "pixels {}  rmse {:.6}  max_abs {:.6}  psnr_linear {:.2} dB  psnr_srgb {:.2} dB  off_by_more_than_1/255 {:.4}%",
+        s.pixels,
+        s.rmse,
+        s.max_abs,
+        s.psnr_linear,
+        s.psnr_srgb,
+        100.0 * s.frac_over_1_255
+    );
+    Ok(())
 }
 
 fn figures(a: FiguresArgs) -> Result<(), String> {
@@ -144,6 +291,7 @@ fn render_in_pool(a: &RenderArgs) -> Result<(), String> {
         height,
         shading: a.shading,
         reflection: a.reflection,
+        max_error: a.max_error / 255.0,
     };
     let mut r = Renderer::new(&scene, &opts).map_err(|e| e.to_string())?;
     let warmup = if a.frames > 1 || a.stats { 2 } else { 0 };

@@ -461,7 +461,7 @@ pub fn sheet(id: &str, panel: u32, linear: bool) -> Result<Sheet> {
 
 /// Renders the figures (`only`: one id) into `out` as `fig<ID>.png` plus `index.html`.
 pub fn write(out: &Path, only: Option<&str>, panel: u32, linear: bool) -> Result<Vec<Written>> {
-    if panel < 16 || panel > 1024 {
+    if !(16..=1024).contains(&panel) {
         return Err(crate::Error::InvalidScene(format!(
             "panel size {panel} outside 16..=1024"
         )));

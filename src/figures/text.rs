@@ -4,7 +4,7 @@
 use ab_glyph::{point, Font, FontRef, PxScale, ScaleFont};
 use tiny_skia::Pixmap;
 
-static FONT_BYTES: &[u8] = include_bytes!("fonts/DejaVuSans.ttf");
+pub(crate) static FONT_BYTES: &[u8] = include_bytes!("fonts/DejaVuSans.ttf");
 
 /// The label font.
 pub fn font() -> FontRef<'static> {

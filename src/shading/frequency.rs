@@ -22,10 +22,13 @@ pub enum Frequency {
     Gouraud,
     /// Once per fragment; position and normal interpolated, the normal renormalised.
     Phong,
+    /// Per triangle, per vertex or per fragment, whichever keeps the error under the budget
+    /// (see [`crate::shading::AutoShader`]).
+    Auto,
 }
 
 impl Frequency {
-    /// All frequencies, cheapest first.
+    /// The three fixed frequencies, cheapest first.
     pub const ALL: [Frequency; 3] = [Frequency::Flat, Frequency::Gouraud, Frequency::Phong];
 
     /// The lower-case name used on the command line and in scene files.
@@ -34,6 +37,7 @@ impl Frequency {
             Frequency::Flat => "flat",
             Frequency::Gouraud => "gouraud",
             Frequency::Phong => "phong",
+            Frequency::Auto => "auto",
         }
     }
 }
@@ -45,8 +49,9 @@ impl std::str::FromStr for Frequency {
             "flat" => Ok(Frequency::Flat),
             "gouraud" => Ok(Frequency::Gouraud),
             "phong" => Ok(Frequency::Phong),
+            "auto" => Ok(Frequency::Auto),
             _ => Err(format!(
-                "unknown shading frequency {s:?} (flat, gouraud, phong)"
+                "unknown shading frequency {s:?} (flat, gouraud, phong, auto)"
             )),
         }
     }
@@ -76,7 +81,7 @@ impl SurfaceInputs<'_> {
     }
 
     #[inline(always)]
-    fn illuminate(&self, p: Vec3, n: Vec3) -> Vec3 {
+    pub(crate) fn illuminate(&self, p: Vec3, n: Vec3) -> Vec3 {
         shade(self.material, self.lighting, p, n, self.camera.view_dir(p))
     }
 }

@@ -2,9 +2,11 @@
 //! nothing is dispatched dynamically per fragment), and the three shading frequencies built on
 //! [`crate::illumination::shade`].
 
+mod auto;
 mod frequency;
 mod varyings;
 
+pub use auto::{prefers_fragments, AutoShader, DEFAULT_BUDGET};
 pub use frequency::{FlatShader, Frequency, GouraudShader, PhongShader, SurfaceInputs};
 pub use varyings::Varyings;
 

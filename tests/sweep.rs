@@ -1,0 +1,52 @@
+//! The sweep end to end on a small plan: every cell measured, outputs written, and the
+//! reference agreeing with per-fragment shading where geometry is exact.
+
+use illume::shading::Frequency;
+use illume::sweep::{self, BuiltIn, Plan};
+
+#[test]
+fn small_sweep_writes_every_cell_and_chart() {
+    let mut plan = Plan::new(true);
+    plan.scenes = vec![BuiltIn::Spot, BuiltIn::Highlight];
+    plan.resolutions = vec![64];
+    let mut seen = 0;
+    let cells = sweep::run(&plan, |done, total, _| {
+        seen = done;
+        assert!(done <= total);
+    })
+    .unwrap();
+    assert_eq!(cells.len(), plan.cells());
+    assert_eq!(seen, cells.len());
+    let out = std::env::temp_dir().join(format!("illume-sweep-{}", std::process::id()));
+    let charts = sweep::write(&cells, &out).unwrap();
+    assert_eq!(charts.len(), 4, "an SVG and a PNG per scene");
+    for f in ["sweep.csv", "sweep.json"] {
+        assert!(out.join(f).metadata().unwrap().len() > 100);
+    }
+    let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    assert_eq!(csv.lines().count(), cells.len() + 1);
+    // The plane is exact at any tessellation, so per-fragment shading matches the reference
+    // up to the cone's hard edge: RMSE under 1e-2 at every level.
+    for c in cells
+        .iter()
+        .filter(|c| c.scene == "spot" && c.frequency == "phong")
+    {
+        assert!(c.error.rmse < 1e-2, "{c:?}");
+    }
+    // On the sphere every frequency converges with tessellation.
+    for f in [Frequency::Gouraud, Frequency::Phong] {
+        let e: Vec<f64> = cells
+            .iter()
+            .filter(|c| c.scene == "highlight" && c.frequency == f.name())
+            .map(|c| c.error.rmse)
+            .collect();
+        assert!(e.last().unwrap() < &(e[0] / 4.0), "{f:?}: {e:?}");
+    }
+    // The Pareto front is non-empty and sorted by time.
+    let all: Vec<&sweep::Cell> = cells.iter().filter(|c| c.scene == "highlight").collect();
+    let front = sweep::pareto(&all);
+    assert!(!front.is_empty());
+    assert!(front
+        .windows(2)
+        .all(|w| w[0].median_ms <= w[1].median_ms && w[0].error.rmse >= w[1].error.rmse));
+}
