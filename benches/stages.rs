@@ -1,0 +1,84 @@
+//! Per-stage cost of one frame of the Stanford bunny at 1920×1080 with per-fragment shading,
+//! on one thread: vertex stage, clip + setup, binning, raster + shade. Each stage runs on the
+//! previous stage's output, prepared outside the timed loop, so a change shows where it helped.
+
+use std::path::Path;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use illume::pipeline::bin::{bin, Bins};
+use illume::pipeline::setup::{setup, CullMode, Setup};
+use illume::pipeline::{raster, vertex, Framebuffer, RasterState, TileTarget, TILE};
+use illume::shading::{PhongShader, SurfaceInputs};
+use illume::Scene;
+
+fn stages(c: &mut Criterion) {
+    let scene = Scene::from_obj(Path::new("models/stanford-bunny/stanford-bunny.obj")).unwrap();
+    let (w, h) = (1920u32, 1080u32);
+    let mesh = &scene.objects[0].mesh;
+    let vp = scene.camera.projection(w as f32 / h as f32) * scene.camera.view();
+    let inputs = SurfaceInputs {
+        positions: &mesh.positions,
+        normals: &mesh.normals,
+        material: &scene.objects[0].material,
+        lighting: &scene.lighting,
+        camera: &scene.camera,
+        view_proj: vp,
+    };
+    let shader = PhongShader(inputs);
+    let n = mesh.positions.len();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let mut g = c.benchmark_group("bunny_1080p_phong_1_thread");
+    g.sample_size(20);
+
+    g.bench_function("vertex", |b| b.iter(|| pool.install(|| vertex::run(&shader, n))));
+    let verts = pool.install(|| vertex::run(&shader, n));
+    let set_up = || {
+        let mut tris = Vec::new();
+        for t in &mesh.indices {
+            let v = t.map(|i| verts[i as usize]);
+            if let Setup::Ready(tri) = setup(v.map(|v| v.pos), v.map(|v| v.var), || (), w, h, CullMode::Back) {
+                tris.push(tri);
+            }
+        }
+        tris
+    };
+    // The bunny lies inside the view volume, so no triangle needs clipping.
+    g.bench_function("setup", |b| b.iter(set_up));
+    let tris = set_up();
+    let fb = Framebuffer::new(w, h).unwrap();
+    let tiles = (fb.tiles_x() * fb.tiles_y()) as usize;
+    let binned = || {
+        let mut bins = Bins::new(tiles);
+        for (k, t) in tris.iter().enumerate() {
+            bin(&mut bins, k as u32, t, fb.tiles_x());
+        }
+        bins
+    };
+    g.bench_function("bin", |b| b.iter(binned));
+    let bins = binned();
+    let state = RasterState::default();
+    let mut color = vec![glam::Vec3::ZERO; 4096];
+    let mut depth = vec![1.0f32; 4096];
+    g.bench_function("raster+shade", |b| {
+        b.iter(|| {
+            let mut frags = 0;
+            for (i, list) in bins.lists.iter().enumerate() {
+                depth.fill(1.0);
+                let t = TILE as i32;
+                let mut target = TileTarget {
+                    color: &mut color,
+                    depth: &mut depth,
+                    origin: [(i as i32 % fb.tiles_x() as i32) * t, (i as i32 / fb.tiles_x() as i32) * t],
+                };
+                for &k in list {
+                    frags += raster::rasterize(&shader, &tris[k as usize], &mut target, &state);
+                }
+            }
+            frags
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, stages);
+criterion_main!(benches);
