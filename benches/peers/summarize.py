@@ -1,0 +1,156 @@
+#!/usr/bin/env python3
+"""Tables and image preparation for benches/peers/run.sh.
+
+  summarize.py table RAW.jsonl [--header FILE] [--compare FILE]
+      Markdown tables from run.sh's raw.jsonl: one row per mesh x mode x threads with the
+      median frame time of illume, llvmpipe and euc and illume / the faster peer; then the
+      1 -> 2 thread scaling. Standard library only.
+  summarize.py unbackground A.png B.png OUT_A.png OUT_B.png
+      Sets each image's background (every pixel equal to its corner pixel) to black, so
+      `illume compare` measures the shading and not the three renderers' different clear
+      colours; prints the covered-pixel counts and how many pixels only one image covers.
+      Needs numpy and Pillow (the llvmpipe peer's venv has both).
+"""
+import argparse
+import json
+import sys
+
+RENDERERS = ("illume", "llvmpipe", "euc")
+
+
+def frame_ms(rec):
+    r = rec.get("result")
+    if r is None:
+        return None
+    return r.get("median_frame_ms", r.get("ms_median"))
+
+
+def triangles(rec):
+    r = rec.get("result") or {}
+    return r.get("triangles_in", r.get("triangles"))
+
+
+def fmt(x):
+    if x is None:
+        return "—"
+    return "%.1f" % x if x >= 10 else "%.2f" % x
+
+
+def table(args):
+    rows, order, loads = {}, [], []
+    with open(args.raw) as f:
+        for line in f:
+            line = line.strip()
+            if not line:
+                continue
+            d = json.loads(line)
+            k = (d["mesh"], d["mode"], d["threads"])
+            if k not in rows:
+                rows[k] = {}
+                order.append(k)
+            rows[k][d["renderer"]] = d
+            loads.append(d.get("load1", 0.0))
+    out = []
+    if args.header:
+        out += ["```"] + open(args.header).read().rstrip("\n").splitlines() + ["```", ""]
+    out.append("| mesh | triangles | mode | threads | illume ms | llvmpipe ms | euc ms "
+               "| illume / faster peer | load (1 min) | others' CPU ms/frame |")
+    out.append("|---|---:|---|---:|---:|---:|---:|---:|---:|---:|")
+    tri_note = []
+    for k in order:
+        mesh, mode, t = k
+        recs = rows[k]
+        ms = {r: frame_ms(recs[r]) if r in recs else None for r in RENDERERS}
+        tris = {r: triangles(recs[r]) for r in recs if triangles(recs[r]) is not None}
+        if len(set(tris.values())) > 1:
+            tri_note.append("%s: triangle counts differ %s" % (mesh, tris))
+        ntri = tris.get("illume", next(iter(tris.values()), None))
+        cells = []
+        for r in RENDERERS:
+            if r == "euc" and t != 1:
+                cells.append("n/a (1 thread only)")
+            elif r in recs and "error" in recs[r]:
+                cells.append("error")
+            else:
+                cells.append(fmt(ms[r]))
+        peers = [(ms[r], r) for r in ("llvmpipe", "euc") if ms[r] is not None]
+        if ms["illume"] is not None and peers:
+            best, who = min(peers)
+            ratio = "%.2f× (%s)" % (ms["illume"] / best, who)
+        else:
+            ratio = "—"
+        load = max(recs[r].get("load1", 0.0) for r in recs)
+        foreign = (recs.get("llvmpipe", {}).get("result") or {}).get("foreign_cpu_ms_per_frame")
+        out.append("| %s | %s | %s | %d | %s | %s | %s | %s | %.2f | %s |" % (
+            mesh, "{:,}".format(ntri) if ntri is not None else "—", mode, t,
+            cells[0], cells[1], cells[2], ratio, load, "—" if foreign is None else "%.0f" % foreign))
+    out.append("")
+    out.append("Others' CPU: CPU time other processes used per llvmpipe frame (render.py's "
+               "`foreign_cpu_ms_per_frame`, from /proc/stat); about one frame time means a whole "
+               "core was taken by other work.")
+    out.append("Ratio < 1: illume is faster; the issue's target is ≤ 0.50× at every row. "
+               "llvmpipe at 2 threads = LP_NUM_THREADS=1 (one raster thread + the calling thread).")
+    for n in tri_note:
+        out.append("Note: " + n)
+    if loads and max(loads) > 1.0:
+        out.append("**Noisy:** the 1-minute load average reached %.2f during the run (others were "
+                   "working on this %s); treat differences under ~30 %% as noise." % (
+                       max(loads), "machine"))
+    out.append("")
+    out.append("Scaling, 1 → 2 threads (frame time at 1 thread / at 2 threads; 2.00 is perfect):")
+    out.append("")
+    out.append("| mesh | mode | illume | llvmpipe |")
+    out.append("|---|---|---:|---:|")
+    seen = set()
+    for mesh, mode, _ in order:
+        if (mesh, mode) in seen:
+            continue
+        seen.add((mesh, mode))
+        cells = []
+        for r in ("illume", "llvmpipe"):
+            a = rows.get((mesh, mode, 1), {}).get(r)
+            b = rows.get((mesh, mode, 2), {}).get(r)
+            x, y = (frame_ms(a) if a else None), (frame_ms(b) if b else None)
+            cells.append("%.2f×" % (x / y) if x and y else "—")
+        out.append("| %s | %s | %s | %s |" % (mesh, mode, cells[0], cells[1]))
+    if args.compare:
+        out += ["", "Image cross-check (sphere 32×64, 1 thread; `illume compare`):", "", "```"]
+        out += open(args.compare).read().rstrip("\n").splitlines() + ["```"]
+    print("\n".join(out))
+
+
+def unbackground(args):
+    import numpy as np
+    from PIL import Image
+
+    masks, imgs = [], []
+    for src, dst in ((args.a, args.out_a), (args.b, args.out_b)):
+        img = np.array(Image.open(src).convert("RGB"))
+        bg = (img == img[0, 0]).all(axis=-1)
+        img[bg] = 0
+        Image.fromarray(img, "RGB").save(dst)
+        masks.append(~bg)
+        imgs.append(img.astype(np.int16))
+    both = masks[0] & masks[1]
+    d = np.abs(imgs[0] - imgs[1]).max(axis=-1)[both]
+    print("covered A %d px, B %d px, only one covers %d px; of the %d both cover, %d differ, "
+          "max 8-bit difference %d" % (masks[0].sum(), masks[1].sum(), (masks[0] != masks[1]).sum(),
+                                       both.sum(), (d > 0).sum(), d.max() if d.size else 0))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    t = sub.add_parser("table")
+    t.add_argument("raw")
+    t.add_argument("--header")
+    t.add_argument("--compare")
+    u = sub.add_parser("unbackground")
+    for a in ("a", "b", "out_a", "out_b"):
+        u.add_argument(a)
+    args = ap.parse_args()
+    {"table": table, "unbackground": unbackground}[args.cmd](args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
