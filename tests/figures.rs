@@ -11,6 +11,9 @@ use glam::Vec3;
 use illume::figures::{self, PanelScene};
 use illume::{Frequency, RenderOptions};
 
+/// A closed form of the shading at a unit normal.
+type Expected = Box<dyn Fn(Vec3) -> f32>;
+
 fn render(ps: &PanelScene, n: u32) -> illume::Image {
     illume::render(
         &ps.scene,
@@ -38,13 +41,13 @@ fn sphere_figures_match_the_closed_forms_at_every_pixel() {
     let l = figures::sphere_light_dir();
     let n = 96;
     // 16.3: I = Ip·kd·max(N·L, 0); 16.4: I = Ia·ka + Ip·kd·max(N·L, 0), Ia = Ip = 1, kd = 0.4.
-    let cases: Vec<(PanelScene, Box<dyn Fn(Vec3) -> f32>)> = figures::fig16_3()
+    let cases: Vec<(PanelScene, Expected)> = figures::fig16_3()
         .into_iter()
         .zip([0.4f32, 0.55, 0.7, 0.85, 1.0])
         .map(|(p, kd)| {
             (
                 p,
-                Box::new(move |nn: Vec3| kd * nn.dot(l).max(0.0)) as Box<dyn Fn(Vec3) -> f32>,
+                Box::new(move |nn: Vec3| kd * nn.dot(l).max(0.0)) as Expected,
             )
         })
         .chain(
@@ -54,8 +57,7 @@ fn sphere_figures_match_the_closed_forms_at_every_pixel() {
                 .map(|(p, ka)| {
                     (
                         p,
-                        Box::new(move |nn: Vec3| ka + 0.4 * nn.dot(l).max(0.0))
-                            as Box<dyn Fn(Vec3) -> f32>,
+                        Box::new(move |nn: Vec3| ka + 0.4 * nn.dot(l).max(0.0)) as Expected,
                     )
                 }),
         )

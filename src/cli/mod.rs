@@ -137,7 +137,21 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
 
 /// Runs the command line; the error is printed by `main`.
 pub fn run() -> Result<(), String> {
-    let cli = Cli::parse();
+    // Hardening: usage errors (bad --size syntax, a missing value, an unknown flag) end like
+    // every other error — one line, exit code 1 — instead of clap's several lines of usage
+    // and tips with exit code 2. --help, --version and a bare `illume` still print as clap does.
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if !e.use_stderr() || e.kind() == DisplayHelpOnMissing => e.exit(),
+        Err(e) => {
+            let text = e.render().to_string();
+            let first = text
+                .lines()
+                .find(|l| !l.trim().is_empty())
+                .unwrap_or("bad arguments");
+            return Err(first.trim_start_matches("error: ").to_string());
+        }
+    };
     match cli.command {
         Command::Render(a) => render(a),
         Command::Figures(a) => figures(a),
@@ -146,8 +160,18 @@ pub fn run() -> Result<(), String> {
     }
 }
 
+/// Most worker threads `--threads` accepts.
+const MAX_THREADS: usize = 1024;
+
+use clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand as DisplayHelpOnMissing;
+
 fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, String> {
     let n = threads.unwrap_or(0);
+    // Hardening: `--threads 100000` spent minutes spawning threads before failing or
+    // rendering; refuse it at once.
+    if n > MAX_THREADS {
+        return Err(format!("--threads: at most {MAX_THREADS}, got {n}"));
+    }
     rayon::ThreadPoolBuilder::new()
         .num_threads(n)
         .build()

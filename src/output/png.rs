@@ -29,6 +29,20 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         path: path.to_path_buf(),
         source,
     };
+    // Hardening: an existing target that is not a regular file (`-o /dev/null`, a FIFO) is
+    // written in place. Renaming a temporary file over it would replace the device node
+    // itself when run as root (found writing to /dev/full: the node became a PNG file), and
+    // fail needlessly otherwise. Directories and the rest take the rename path, which
+    // reports them.
+    if let Ok(meta) = std::fs::metadata(path) {
+        if !meta.is_file() && !meta.is_dir() {
+            return std::fs::OpenOptions::new()
+                .write(true)
+                .open(path)
+                .and_then(|mut f| f.write_all(bytes))
+                .map_err(io);
+        }
+    }
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => std::path::PathBuf::from("."),

@@ -62,11 +62,18 @@ pub fn clip_triangle<V: Varyings>(
             continue;
         }
         let mut m = 0;
+        // Hardening (found by fuzz/triangles): distances, t and the new position in f64.
+        // With vertices of very different magnitude (w = 6e-16 on one, x = 3e32 on another)
+        // t underflowed f32 (1e-46 → 0), the new vertex landed on the inside vertex instead
+        // of the plane, the clipped polygon came out non-convex and its fan pieces overlapped
+        // (a pixel shaded twice by one triangle). f64 costs little: only clipped triangles
+        // come here. The result is rounded back to f32 once.
+        let plane = plane.as_dvec4();
         for k in 0..n {
             let a = src[k];
             let b = src[(k + 1) % n];
-            let da = plane.dot(a.pos);
-            let db = plane.dot(b.pos);
+            let da = plane.dot(a.pos.as_dvec4());
+            let db = plane.dot(b.pos.as_dvec4());
             let (ina, inb) = (da >= 0.0, db >= 0.0);
             if ina {
                 dst[m] = a;
@@ -76,9 +83,10 @@ pub fn clip_triangle<V: Varyings>(
                 // Inside endpoint first so both triangles sharing this edge agree.
                 let (i_v, o_v, di, do_) = if ina { (a, b, da, db) } else { (b, a, db, da) };
                 let t = di / (di - do_);
+                let (pi, po) = (i_v.pos.as_dvec4(), o_v.pos.as_dvec4());
                 dst[m] = ClipVertex {
-                    pos: i_v.pos + (o_v.pos - i_v.pos) * t,
-                    var: V::lerp(&i_v.var, &o_v.var, t),
+                    pos: (pi + (po - pi) * t).as_vec4(),
+                    var: V::lerp(&i_v.var, &o_v.var, t as f32),
                 };
                 m += 1;
             }

@@ -181,7 +181,7 @@ fn front_end<S: Shader>(
         }
         let any = codes[0] | codes[1] | codes[2];
         if any == 0 {
-            let face = shader.face(*idx);
+            let face = || shader.face(*idx);
             let pos = [v[0].pos, v[1].pos, v[2].pos];
             match setup(
                 pos,
@@ -200,10 +200,12 @@ fn front_end<S: Shader>(
         let n = clip_triangle(v, any, &mut poly);
         let before = ch.tris.len();
         if n >= 3 {
-            let face = shader.face(*idx);
+            // One per-face evaluation shared by all pieces of the clipped polygon.
+            let mut face_value = None;
             // Fan-triangulate the convex polygon; every piece keeps the face's orientation.
             for j in 1..n - 1 {
                 let (a, b, c) = (poly[0], poly[j], poly[j + 1]);
+                let face = || *face_value.get_or_insert_with(|| shader.face(*idx));
                 let s = setup(
                     [a.pos, b.pos, c.pos],
                     [a.var, b.var, c.var],

@@ -14,6 +14,12 @@ pub const SUBPIXEL_BITS: u32 = 8;
 pub const ONE: i64 = 1 << SUBPIXEL_BITS;
 /// Offset from a pixel's corner to its sample point (the centre).
 pub const HALF: i64 = ONE / 2;
+/// Largest |coordinate| in fixed-point units a vertex may have (2²⁹, i.e. 2²¹ px): well
+/// above the guard band (at most 32.5 × 16384 px = 1.4·10⁸ units) and small enough that
+/// every edge-function product and sum stays below 2⁶² in i64.
+const MAX_FIXED: f32 = (1u64 << 29) as f32;
+/// Largest 1/w accepted: vertices with clip-space w below 1e-30 are dropped.
+const MAX_INV_W: f32 = 1e30;
 
 /// Which faces to discard.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize)]
@@ -100,13 +106,14 @@ pub enum Setup<V, F> {
     Culled,
 }
 
-/// Projects clip-space positions (w > 0), snaps them and builds the triangle.
-#[allow(clippy::too_many_arguments)]
+/// Projects clip-space positions (w > 0), snaps them and builds the triangle. `face` is
+/// called only for a triangle that survives culling and has covered samples, so per-face
+/// work (flat shading, `auto`'s estimate) is not spent on back faces or slivers.
 #[inline]
 pub fn setup<V: Copy, F: Copy>(
     pos: [Vec4; 3],
     var: [V; 3],
-    face: F,
+    face: impl FnOnce() -> F,
     width: u32,
     height: u32,
     cull: CullMode,
@@ -120,11 +127,28 @@ pub fn setup<V: Copy, F: Copy>(
         let (nx, ny) = (pos[i].x * iw, pos[i].y * iw);
         let sx = (nx * 0.5 + 0.5) * w;
         let sy = (0.5 - ny * 0.5) * h;
-        p[i] = [
-            (sx * ONE as f32).round() as i64,
-            (sy * ONE as f32).round() as i64,
-        ];
-        z[i] = pos[i].z * iw;
+        let (fx, fy) = (sx * ONE as f32, sy * ONE as f32);
+        let zi = pos[i].z * iw;
+        // Hardening (found by fuzz/triangles): after clipping |x|, |y| ≤ 64·w, so |fx|, |fy|
+        // stay below 2²⁸, but a degenerate w — 0, a denormal whose reciprocal overflows, +inf,
+        // or NaN from an unclippable vertex — gives inf/NaN/0 here. `as i64` would saturate to
+        // ±2⁶³ and the edge functions below overflow i64 (a panic with overflow checks,
+        // garbage coverage without). Such a vertex has no screen position: drop the triangle.
+        // The comparisons are written so that NaN fails them. Also dropped: w below 1e-30
+        // (iw above MAX_INV_W): near w ≈ 1e-37 the clipped polygon's vertices are f32
+        // denormals with a few bits of precision, its fan pieces folded over each other and a
+        // pixel was shaded twice by one triangle (fuzz/triangles crash-ca4c4ffe…). Real
+        // cameras keep w ≥ near, far above this.
+        let sane = iw > 0.0
+            && iw <= MAX_INV_W
+            && fx.abs() <= MAX_FIXED
+            && fy.abs() <= MAX_FIXED
+            && zi.is_finite();
+        if !sane {
+            return Setup::Empty;
+        }
+        p[i] = [fx.round() as i64, fy.round() as i64];
+        z[i] = zi;
         inv_w[i] = iw;
     }
     // Twice the signed area; negative for counter-clockwise-in-NDC (front) faces, since the
@@ -176,6 +200,6 @@ pub fn setup<V: Copy, F: Copy>(
         inv_w,
         inv_area: 1.0 / area as f32,
         var,
-        face,
+        face: face(),
     })
 }

@@ -3,7 +3,7 @@
 //! Clip space follows Direct3D/Vulkan depth: after projection `0 ≤ z ≤ w` is visible
 //! (glam's right-handed `directx` projections), and `−w ≤ x, y ≤ w`.
 
-use glam::camera::rh::proj::directx;
+use glam::dcamera::rh::proj::directx as directx64;
 use glam::{Mat4, Vec3};
 use serde::Deserialize;
 
@@ -72,7 +72,10 @@ impl Camera {
     /// near = 0.9·(d − r), far = 1.1·(d + r).
     pub fn fit_sphere(center: Vec3, radius: f32) -> Self {
         let fov: f32 = 45.0;
-        let r = radius.max(1e-6);
+        // Hardening: a floor relative to the centre's magnitude (a tiny mesh far from the
+        // origin would put the eye on the target in f32) and far below 1e-6 otherwise (a mesh
+        // of size 1e-10 used to show as a dot in a camera fitted to a 1e-6 sphere).
+        let r = radius.max(center.abs().max_element() * 1e-6).max(1e-30);
         let d = r / (fov.to_radians() * 0.5).sin();
         Camera::perspective(
             center + Vec3::new(0.0, 0.0, d),
@@ -84,18 +87,37 @@ impl Camera {
     }
 
     /// World → view matrix (right-handed, looking down −Z).
+    ///
+    /// Hardening: in f64, like [`Camera::projection`]: normalising `target − eye` squares it,
+    /// which overflowed f32 for a camera more than ~1e19 from its target.
     pub fn view(&self) -> Mat4 {
-        glam::camera::rh::view::look_at_mat4(self.eye, self.target, self.up.normalize_or(Vec3::Y))
+        glam::dcamera::rh::view::look_at_mat4(
+            self.eye.as_dvec3(),
+            self.target.as_dvec3(),
+            self.up.as_dvec3().normalize_or(glam::DVec3::Y),
+        )
+        .as_mat4()
     }
 
     /// View → clip matrix for an image of the given aspect ratio (width / height).
+    ///
+    /// Hardening: built in f64 and rounded once. In f32 the `near·far` term overflowed for
+    /// scenes larger than about 1e19 (a fitted camera has near and far of the scene's size),
+    /// the matrix held inf and every triangle was silently dropped; the README accepts
+    /// coordinates up to 1e30. (glam's `dcamera` is the f64 twin of `camera`.)
     pub fn projection(&self, aspect: f32) -> Mat4 {
         match self.projection {
             Projection::Perspective {
                 fov_y_deg,
                 near,
                 far,
-            } => directx::perspective(fov_y_deg.to_radians(), aspect, near, far),
+            } => directx64::perspective(
+                (fov_y_deg as f64).to_radians(),
+                aspect as f64,
+                near as f64,
+                far as f64,
+            )
+            .as_mat4(),
             Projection::Orthographic {
                 left,
                 right,
@@ -103,7 +125,15 @@ impl Camera {
                 top,
                 near,
                 far,
-            } => directx::orthographic(left, right, bottom, top, near, far),
+            } => directx64::orthographic(
+                left as f64,
+                right as f64,
+                bottom as f64,
+                top as f64,
+                near as f64,
+                far as f64,
+            )
+            .as_mat4(),
         }
     }
 
@@ -111,9 +141,18 @@ impl Camera {
     /// the constant backward view direction for orthographic.
     #[inline]
     pub fn view_dir(&self, p: Vec3) -> Vec3 {
-        match self.projection {
-            Projection::Perspective { .. } => (self.eye - p).normalize_or_zero(),
-            Projection::Orthographic { .. } => (self.eye - self.target).normalize_or_zero(),
+        let d = match self.projection {
+            Projection::Perspective { .. } => self.eye - p,
+            Projection::Orthographic { .. } => self.eye - self.target,
+        };
+        let n = d.normalize_or_zero();
+        // Hardening: |d|² overflows f32 above ~1.8e19 (and underflows below ~1e-19), which
+        // gave a zero view vector, hence no highlights, in huge or tiny scenes. Rescale first
+        // in that (rare) case.
+        if n == Vec3::ZERO && d != Vec3::ZERO {
+            (d / d.abs().max_element()).normalize_or_zero()
+        } else {
+            n
         }
     }
 
@@ -128,11 +167,13 @@ impl Camera {
         if !finite {
             return Err("camera: eye, target and up must be finite".into());
         }
-        let fwd = self.target - self.eye;
+        // In f64, as `view` is: in f32 the squares underflow for a camera 1e-30 from its
+        // target (a tiny mesh) and "coincide" although they do not.
+        let fwd = (self.target - self.eye).as_dvec3();
         if fwd.length_squared() == 0.0 && !self.is_orthographic() {
             return Err("camera: eye and target coincide".into());
         }
-        if fwd.cross(self.up).length_squared() == 0.0 {
+        if fwd.cross(self.up.as_dvec3()).length_squared() == 0.0 {
             return Err("camera.up: parallel to the view direction (or zero)".into());
         }
         match self.projection {

@@ -107,9 +107,15 @@ struct ObjectSpec {
 
 /// Loads and validates a scene file.
 pub fn load(path: &Path) -> Result<Scene> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
+    // Regular files of bounded size only (see `read_input`); text must be UTF-8.
+    let bytes = super::read_input(path)?;
+    let text = String::from_utf8(bytes).map_err(|e| {
+        let valid = &e.as_bytes()[..e.utf8_error().valid_up_to()];
+        Error::Parse {
+            path: path.to_path_buf(),
+            line: Some(valid.iter().filter(|&&b| b == b'\n').count() + 1),
+            message: "not UTF-8 text".into(),
+        }
     })?;
     parse(&text, path)
 }
@@ -131,6 +137,8 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene> {
 
     let mut objects = Vec::new();
     let mut prims: HashMap<String, Arc<super::Mesh>> = HashMap::new();
+    // Running memory estimate, checked before each primitive is generated.
+    let mut memory = MemoryEstimate::default();
     for (i, o) in spec.objects.iter().enumerate() {
         let what = format!("object[{i}]");
         let material = match &o.material {
@@ -154,29 +162,68 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene> {
                 ))
             }
             (None, None) => return Err(perr(None, format!("{what}: needs mesh or primitive"))),
-            (Some(mesh), None) => obj::load_obj_file(&obj::resolve(&base, mesh), o.flat_normals)?,
+            (Some(mesh), None) => {
+                let parts = obj::load_obj_file(&obj::resolve(&base, mesh), o.flat_normals)?;
+                for part in &parts {
+                    let m = &part.mesh;
+                    memory.add(m.positions.len() as u64, m.triangle_count() as u64, true);
+                }
+                memory
+                    .check(&format!("{what}.mesh"), "this mesh")
+                    .map_err(|m| perr(None, m))?;
+                parts
+            }
             (None, Some(p)) => {
                 let key = format!(
                     "{p}/{:?}/{:?}/{:?}/{}",
                     o.stacks, o.slices, o.divisions, o.flat_normals
                 );
-                let mesh = match prims.get(&key) {
-                    Some(m) => m.clone(),
+                let cached = prims.get(&key).cloned();
+                // Vertex and triangle counts of the primitive, known before generating it.
+                let (field, desc, v, t) = match p.as_str() {
+                    "sphere" => {
+                        let stacks = o.stacks.unwrap_or(32);
+                        let slices = o.slices.unwrap_or(2 * stacks);
+                        check_tessellation(&what, stacks, slices).map_err(|m| perr(None, m))?;
+                        let (s, l) = (stacks.max(2) as u64, slices.max(3) as u64);
+                        let name = format!("a {stacks}x{slices} sphere");
+                        ("stacks/slices", name, 2 + (s - 1) * l, 2 * l * (s - 1))
+                    }
+                    "plane" => {
+                        let d = o.divisions.unwrap_or(1);
+                        check_tessellation(&what, d, d).map_err(|m| perr(None, m))?;
+                        let n = d.max(1) as u64;
+                        (
+                            "divisions",
+                            format!("a {d}x{d} plane"),
+                            (n + 1) * (n + 1),
+                            2 * n * n,
+                        )
+                    }
+                    _ => ("primitive", format!("a {p}"), 24, 12),
+                };
+                // flat-normals: the indexed mesh and its 3-vertices-a-face copy, briefly both.
+                if cached.is_none() && o.flat_normals {
+                    memory.add_shared(v, t);
+                }
+                let v = if o.flat_normals { 3 * t } else { v };
+                memory.add(v, t, cached.is_none());
+                memory
+                    .check(
+                        &format!("{what}.{field}"),
+                        &format!("{desc} ({t} triangles)"),
+                    )
+                    .map_err(|m| perr(None, m))?;
+                let mesh = match cached {
+                    Some(m) => m,
                     None => {
                         let mut m = match p.as_str() {
                             "sphere" => {
                                 let stacks = o.stacks.unwrap_or(32);
-                                let slices = o.slices.unwrap_or(2 * stacks);
-                                check_tessellation(&what, stacks, slices)
-                                    .map_err(|m| perr(None, m))?;
-                                primitives::uv_sphere(stacks, slices)
+                                primitives::uv_sphere(stacks, o.slices.unwrap_or(2 * stacks))
                             }
                             "cube" => primitives::cube(),
-                            "plane" => {
-                                let d = o.divisions.unwrap_or(1);
-                                check_tessellation(&what, d, d).map_err(|m| perr(None, m))?;
-                                primitives::plane(d)
-                            }
+                            "plane" => primitives::plane(o.divisions.unwrap_or(1)),
                             other => {
                                 return Err(perr(
                                     None,
@@ -253,8 +300,93 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene> {
     Ok(scene)
 }
 
-/// Largest stacks/slices/divisions accepted for a primitive (4096² ≈ 33M triangles).
+/// Largest stacks/slices/divisions accepted for a primitive (4096² ≈ 33M triangles; the
+/// [`MEMORY_BUDGET`] refuses the largest ones first).
 pub const MAX_TESSELLATION: u32 = 4096;
+
+/// Memory budget of a scene's geometry, in bytes (4 GiB): the meshes, the renderer's
+/// world-space copies (one per object) and the per-frame buffers of the largest draw. The
+/// framebuffer is limited on its own (at most 1 GiB, see `pipeline::MAX_PIXELS`). Scenes
+/// above it are refused before anything is generated or drawn.
+pub const MEMORY_BUDGET: u64 = 4 << 30;
+
+/// Bytes held by a mesh of `vertices` and `triangles`: position, normal and uv per vertex
+/// (12 + 12 + 8) and three u32 indices per triangle.
+pub fn mesh_bytes(vertices: u64, triangles: u64) -> u64 {
+    32 * vertices + 12 * triangles
+}
+
+/// Bytes one draw of such a mesh allocates, worst case (per-fragment shading, every triangle
+/// visible and unclipped): a 48-byte clip-space vertex per vertex, a 216-byte set-up triangle
+/// plus its bin entries (16 bytes allowed) per triangle.
+pub fn frame_bytes(vertices: u64, triangles: u64) -> u64 {
+    48 * vertices + 232 * triangles
+}
+
+/// A running estimate of the memory a scene needs to be stored and drawn.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct MemoryEstimate {
+    /// Meshes (shared between objects that instance the same primitive).
+    pub meshes: u64,
+    /// The renderer's world-space copy of every object's mesh.
+    pub world: u64,
+    /// The largest draw's per-frame buffers (draws run one after the other).
+    pub frame: u64,
+}
+
+impl MemoryEstimate {
+    /// Adds an object of `vertices` and `triangles`; `new_mesh` when its mesh is not shared
+    /// with an object already added.
+    pub fn add(&mut self, vertices: u64, triangles: u64, new_mesh: bool) {
+        if new_mesh {
+            self.add_shared(vertices, triangles);
+        }
+        self.world += mesh_bytes(vertices, triangles);
+        self.frame = self.frame.max(frame_bytes(vertices, triangles));
+    }
+
+    /// Adds mesh storage only.
+    pub fn add_shared(&mut self, vertices: u64, triangles: u64) {
+        self.meshes += mesh_bytes(vertices, triangles);
+    }
+
+    /// The estimate in bytes.
+    pub fn total(&self) -> u64 {
+        self.meshes + self.world + self.frame
+    }
+
+    /// `Err` naming `field` (and what it asked for) when the total is above the budget.
+    pub fn check(&self, field: &str, what: &str) -> std::result::Result<(), String> {
+        if self.total() <= MEMORY_BUDGET {
+            return Ok(());
+        }
+        Err(format!(
+            "{field}: {what} brings the scene to about {} of meshes and per-frame buffers, \
+             above the {} memory budget",
+            gib(self.total()),
+            gib(MEMORY_BUDGET)
+        ))
+    }
+}
+
+/// The estimate for a scene already built (meshes shared through `Arc` counted once).
+pub fn scene_memory(scene: &Scene) -> u64 {
+    let mut seen = std::collections::HashSet::new();
+    let mut m = MemoryEstimate::default();
+    for o in &scene.objects {
+        let (v, t) = (
+            o.mesh.positions.len() as u64,
+            o.mesh.triangle_count() as u64,
+        );
+        m.add(v, t, seen.insert(Arc::as_ptr(&o.mesh)));
+    }
+    m.total()
+}
+
+/// Bytes as GiB with one decimal, for messages.
+pub fn gib(bytes: u64) -> String {
+    format!("{:.1} GiB", bytes as f64 / (1u64 << 30) as f64)
+}
 
 fn check_tessellation(what: &str, a: u32, b: u32) -> std::result::Result<(), String> {
     if a == 0 || b == 0 || a > MAX_TESSELLATION || b > MAX_TESSELLATION {

@@ -99,6 +99,7 @@ impl Scene {
         let mut lo = Vec3::splat(f32::INFINITY);
         let mut hi = Vec3::splat(f32::NEG_INFINITY);
         for o in &objects {
+            check_world_positions(o)?;
             for p in &o.mesh.positions {
                 let q = o.transform.transform_point3(*p);
                 lo = lo.min(q);
@@ -109,6 +110,10 @@ impl Scene {
             return Err(Error::InvalidScene("the scene has no vertices".into()));
         }
         let center = (lo + hi) * 0.5;
+        // Hardening: the distance in f64. In f32 the squared distance overflows for
+        // coordinates above ~1.8e19, well inside the accepted 1e30, and the fitted camera
+        // came out infinite ("camera: eye, target and up must be finite").
+        let c64 = center.as_dvec3();
         let radius = objects
             .iter()
             .flat_map(|o| {
@@ -117,8 +122,8 @@ impl Scene {
                     .iter()
                     .map(|p| o.transform.transform_point3(*p))
             })
-            .map(|p| p.distance(center))
-            .fold(0.0f32, f32::max);
+            .map(|p| p.as_dvec3().distance(c64))
+            .fold(0.0f64, f64::max) as f32;
         Ok(Scene {
             camera: Camera::fit_sphere(center, radius),
             lighting: default_lighting(),
@@ -220,10 +225,94 @@ impl Scene {
                     o.name
                 )));
             }
+            check_world_positions(o)?;
         }
         if !self.background.is_finite() {
             return Err(Error::InvalidScene("background is not finite".into()));
         }
+        // Hardening: the memory budget, checked before the renderer copies the meshes to
+        // world space and allocates its per-frame buffers (scene files check it earlier,
+        // before generating primitives; this catches OBJ files and scenes built in code).
+        let bytes = file::scene_memory(self);
+        if bytes > file::MEMORY_BUDGET {
+            let tris: usize = self.objects.iter().map(|o| o.mesh.triangle_count()).sum();
+            return Err(Error::InvalidScene(format!(
+                "{tris} triangles in {} objects need about {} to store and draw, above the {} budget",
+                self.objects.len(),
+                file::gib(bytes),
+                file::gib(file::MEMORY_BUDGET)
+            )));
+        }
         Ok(())
     }
+}
+
+/// Largest |coordinate| accepted, in object and in world space.
+pub const MAX_COORDINATE: f32 = 1e30;
+
+/// Hardening: a finite mesh under a finite transform can still land outside the accepted
+/// range (e.g. `scale = 1e20` on a mesh with coordinates of 1e20 gives inf), which used to
+/// surface as the misleading "the scene has no vertices". Identity transforms are skipped
+/// (the mesh itself is checked by [`Mesh::validate`]).
+fn check_world_positions(o: &Object) -> Result<()> {
+    if o.transform == Mat4::IDENTITY {
+        return Ok(());
+    }
+    if !o.transform.is_finite() {
+        return Err(Error::InvalidScene(format!(
+            "{}: transform (scale/rotate/translate) is not finite",
+            o.name
+        )));
+    }
+    let bad = o.mesh.positions.iter().position(|p| {
+        let q = o.transform.transform_point3(*p);
+        let ok = q.is_finite() && q.abs().max_element() <= MAX_COORDINATE;
+        !ok
+    });
+    match bad {
+        None => Ok(()),
+        Some(i) => Err(Error::InvalidScene(format!(
+            "{}: vertex {} is at {:?} after the object's transform (scale/rotate/translate); \
+             world coordinates must be finite and at most {MAX_COORDINATE:e}",
+            o.name,
+            i + 1,
+            o.transform.transform_point3(o.mesh.positions[i])
+        ))),
+    }
+}
+
+/// Largest OBJ, MTL or scene file read, in bytes (512 MiB).
+pub const MAX_FILE_BYTES: u64 = 512 << 20;
+
+/// Reads a whole input file. Hardening: only regular files (a FIFO or `/dev/zero` named as a
+/// mesh would block or grow without end) of at most [`MAX_FILE_BYTES`]; both checked with
+/// `stat` before the file is opened.
+pub fn read_input(path: &Path) -> Result<Vec<u8>> {
+    let io = |source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let meta = std::fs::metadata(path).map_err(io)?;
+    let refuse = |message: String| {
+        Err(Error::Parse {
+            path: path.to_path_buf(),
+            line: None,
+            message,
+        })
+    };
+    if !meta.is_file() {
+        return refuse(if meta.is_dir() {
+            "is a directory, not a file".into()
+        } else {
+            "not a regular file".into()
+        });
+    }
+    if meta.len() > MAX_FILE_BYTES {
+        return refuse(format!(
+            "{} bytes, above the {} MiB input file limit",
+            meta.len(),
+            MAX_FILE_BYTES >> 20
+        ));
+    }
+    std::fs::read(path).map_err(io)
 }

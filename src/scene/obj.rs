@@ -31,14 +31,11 @@ fn options() -> tobj::LoadOptions {
 /// Loads an OBJ file (and the MTL files it names, relative to it) as one object per OBJ
 /// object/group. `flat` de-indexes the meshes so every face carries its own normal.
 pub fn load_obj_file(path: &Path, flat: bool) -> Result<Vec<Object>> {
-    let bytes = std::fs::read(path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    // Regular files of bounded size only (see `read_input`).
+    let bytes = super::read_input(path)?;
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     load_obj_bytes(path, &bytes, flat, |name| {
-        let p = dir.join(name);
-        std::fs::read(&p).map_err(|e| format!("{}: {e}", p.display()))
+        super::read_input(&dir.join(name)).map_err(|e| e.to_string())
     })
 }
 
@@ -66,7 +63,15 @@ pub fn load_obj_bytes(
                 return Err(tobj::LoadError::OpenFileFailed);
             }
         };
-        let r = tobj::load_mtl_buf(&mut std::io::Cursor::new(&data));
+        let data = match normalize_mtl(&data) {
+            Ok(d) => d,
+            Err((line, msg)) => {
+                *mtl_error.borrow_mut() =
+                    Some(format!("material library {}:{line}: {msg}", p.display()));
+                return Err(tobj::LoadError::MaterialParseError);
+            }
+        };
+        let r = tobj::load_mtl_buf(&mut std::io::Cursor::new(&data[..]));
         if let Err(e) = &r {
             let t = String::from_utf8_lossy(&data);
             let line = locate_mtl(&t);
@@ -84,6 +89,16 @@ pub fn load_obj_bytes(
         Err(e) => {
             if let Some(m) = mtl_error {
                 return Err(parse_err(None, m));
+            }
+            // Hardening: tobj reads lines as UTF-8 and reports bytes that are not as a bare
+            // "read error"; say what and where.
+            if let (tobj::LoadError::ReadError, Err(u)) = (&e, std::str::from_utf8(bytes)) {
+                let line = bytes[..u.valid_up_to()]
+                    .iter()
+                    .filter(|&&b| b == b'\n')
+                    .count()
+                    + 1;
+                return Err(parse_err(Some(line), "not UTF-8 text (read error)".into()));
             }
             return Err(parse_err(locate_obj(&text, &e), e.to_string()));
         }
@@ -161,7 +176,77 @@ pub fn load_obj_bytes(
     if objects.is_empty() {
         return Err(parse_err(None, "no triangles".into()));
     }
+    // Hardening: a file whose every triangle has zero area (all vertices collinear or
+    // coincident) can never show anything; it used to render an empty image with exit
+    // code 0. Degenerate triangles among others are fine: setup drops them.
+    let zero_area = |m: &Mesh| {
+        m.indices.iter().all(|t| {
+            let [a, b, c] = t.map(|i| m.positions[i as usize].as_dvec3());
+            (b - a).cross(c - a).length_squared() == 0.0
+        })
+    };
+    if objects.iter().all(|o| zero_area(&o.mesh)) {
+        let n: usize = objects.iter().map(|o| o.mesh.triangle_count()).sum();
+        return Err(parse_err(
+            None,
+            format!("all {n} triangles have zero area (degenerate): nothing to draw"),
+        ));
+    }
     Ok(objects)
+}
+
+/// Hardening (found by fuzz/obj): tobj 4.0.5 panics (`try_into().unwrap()` in its
+/// `parse_float3`) on a `Ka`/`Kd`/`Ks`/`Ke` line with fewer than three numbers. The MTL
+/// specification allows one (`Kd r` means `Kd r r r`), so that form is expanded here; none or
+/// two numbers are reported with their line instead of reaching tobj. Non-UTF-8 bytes are
+/// reported too (tobj would parse, and could panic on, the lines before them). Returns the
+/// bytes unchanged when nothing needs rewriting.
+fn normalize_mtl(data: &[u8]) -> std::result::Result<std::borrow::Cow<'_, [u8]>, (usize, String)> {
+    let text = std::str::from_utf8(data).map_err(|e| {
+        let line = data[..e.valid_up_to()]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count()
+            + 1;
+        (line, "not UTF-8 text".to_string())
+    })?;
+    let mut out: Option<String> = None;
+    for (i, line) in text.split('\n').enumerate() {
+        let mut words = line.split_whitespace();
+        let key = words.next();
+        let rewritten = match key {
+            Some(k @ ("Ka" | "Kd" | "Ks" | "Ke")) => {
+                let rest: Vec<&str> = words.take(3).collect();
+                let numbers = rest.iter().take_while(|w| w.parse::<f32>().is_ok()).count();
+                match (rest.len(), numbers) {
+                    (n, m) if n == 3 || m < n => None, // tobj parses or refuses these itself
+                    (1, 1) => Some(format!("{k} {0} {0} {0}", rest[0])),
+                    (n, _) => {
+                        return Err((i + 1, format!("{k}: expected 1 or 3 numbers, got {n}")))
+                    }
+                }
+            }
+            _ => None,
+        };
+        match (rewritten, &mut out) {
+            (Some(r), o) => {
+                let o = o.get_or_insert_with(|| {
+                    text.split('\n').take(i).flat_map(|l| [l, "\n"]).collect()
+                });
+                o.push_str(&r);
+                o.push('\n');
+            }
+            (None, Some(o)) => {
+                o.push_str(line);
+                o.push('\n');
+            }
+            (None, None) => {}
+        }
+    }
+    Ok(match out {
+        Some(o) => o.into_bytes().into(),
+        None => data.into(),
+    })
 }
 
 /// MTL parameters onto Phong (`illum 0` → unlit Kd).
