@@ -8,15 +8,32 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use glam::Vec3;
 use illume::brdf::{CookTorrance, Fresnel, Reflection};
 use illume::illumination::shade;
-use illume::light::{AreaLight, AreaShape, Attenuation, Cone, DirectionalLight, PointLight, SpotLight};
+use illume::light::{
+    AreaLight, AreaShape, Attenuation, Cone, DirectionalLight, PointLight, SpotLight,
+};
 use illume::{Light, Lighting, Material};
 
 fn materials() -> Vec<(&'static str, Material)> {
     let phong = Material::phong(Vec3::splat(0.1), Vec3::splat(0.6), Vec3::splat(0.4), 32.0);
     vec![
-        ("lambert", Material { model: Reflection::Lambert, ..phong.clone() }),
+        (
+            "lambert",
+            Material {
+                model: Reflection::Lambert,
+                ..phong.clone()
+            },
+        ),
         ("phong", phong.clone()),
-        ("blinn-phong", Material { model: Reflection::BlinnPhong { n: 32.0, normalized: false }, ..phong.clone() }),
+        (
+            "blinn-phong",
+            Material {
+                model: Reflection::BlinnPhong {
+                    n: 32.0,
+                    normalized: false,
+                },
+                ..phong.clone()
+            },
+        ),
         (
             "cook-torrance",
             Material {
@@ -32,8 +49,21 @@ fn materials() -> Vec<(&'static str, Material)> {
 
 fn lights() -> Vec<(&'static str, Light)> {
     vec![
-        ("directional", Light::Directional(DirectionalLight { direction: Vec3::new(0.3, -1.0, -0.5), intensity: Vec3::ONE })),
-        ("point", Light::Point(PointLight { position: Vec3::new(1.0, 3.0, 2.0), intensity: Vec3::ONE, attenuation: Attenuation::InverseSquare })),
+        (
+            "directional",
+            Light::Directional(DirectionalLight {
+                direction: Vec3::new(0.3, -1.0, -0.5),
+                intensity: Vec3::ONE,
+            }),
+        ),
+        (
+            "point",
+            Light::Point(PointLight {
+                position: Vec3::new(1.0, 3.0, 2.0),
+                intensity: Vec3::ONE,
+                attenuation: Attenuation::InverseSquare,
+            }),
+        ),
         (
             "spot-cone",
             Light::Spot(SpotLight {
@@ -42,14 +72,21 @@ fn lights() -> Vec<(&'static str, Light)> {
                 exponent: 8.0,
                 intensity: Vec3::ONE,
                 attenuation: Attenuation::None,
-                cone: Some(Cone { half_angle_deg: 40.0, soft_edge_deg: 0.0 }),
+                cone: Some(Cone {
+                    half_angle_deg: 40.0,
+                    soft_edge_deg: 0.0,
+                }),
                 flaps: None,
             }),
         ),
         (
             "area-16",
             Light::Area(AreaLight {
-                shape: AreaShape::Rect { corner: Vec3::new(-0.5, 2.0, -0.5), edge_u: Vec3::X, edge_v: Vec3::Z },
+                shape: AreaShape::Rect {
+                    corner: Vec3::new(-0.5, 2.0, -0.5),
+                    edge_u: Vec3::X,
+                    edge_v: Vec3::Z,
+                },
                 radiance: Vec3::ONE,
                 samples: 16,
                 two_sided: false,
@@ -63,14 +100,17 @@ fn bench(c: &mut Criterion) {
     // 64 surface points over a hemisphere-ish patch, so branches see varied inputs.
     let pts: Vec<(Vec3, Vec3)> = (0..64)
         .map(|i| {
-            let t = i as f32 / 64.0 * 6.283;
+            let t = i as f32 / 64.0 * std::f32::consts::TAU;
             let n = Vec3::new(0.4 * t.cos(), 1.0, 0.4 * t.sin()).normalize();
             (Vec3::new(t.cos(), 0.0, t.sin()) * 0.5, n)
         })
         .collect();
     let v = Vec3::new(0.0, 1.0, 1.0).normalize();
     for (ln, light) in lights() {
-        let lighting = Lighting { ambient: Vec3::ONE, lights: vec![light] };
+        let lighting = Lighting {
+            ambient: Vec3::ONE,
+            lights: vec![light],
+        };
         for (mn, m) in materials() {
             g.bench_function(format!("{mn}/{ln}"), |b| {
                 b.iter(|| {

@@ -26,17 +26,29 @@ fn stages(c: &mut Criterion) {
     };
     let shader = PhongShader(inputs);
     let n = mesh.positions.len();
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
     let mut g = c.benchmark_group("bunny_1080p_phong_1_thread");
     g.sample_size(20);
 
-    g.bench_function("vertex", |b| b.iter(|| pool.install(|| vertex::run(&shader, n))));
+    g.bench_function("vertex", |b| {
+        b.iter(|| pool.install(|| vertex::run(&shader, n)))
+    });
     let verts = pool.install(|| vertex::run(&shader, n));
     let set_up = || {
         let mut tris = Vec::new();
         for t in &mesh.indices {
             let v = t.map(|i| verts[i as usize]);
-            if let Setup::Ready(tri) = setup(v.map(|v| v.pos), v.map(|v| v.var), || (), w, h, CullMode::Back) {
+            if let Setup::Ready(tri) = setup(
+                v.map(|v| v.pos),
+                v.map(|v| v.var),
+                || (),
+                w,
+                h,
+                CullMode::Back,
+            ) {
                 tris.push(tri);
             }
         }
@@ -68,7 +80,10 @@ fn stages(c: &mut Criterion) {
                 let mut target = TileTarget {
                     color: &mut color,
                     depth: &mut depth,
-                    origin: [(i as i32 % fb.tiles_x() as i32) * t, (i as i32 / fb.tiles_x() as i32) * t],
+                    origin: [
+                        (i as i32 % fb.tiles_x() as i32) * t,
+                        (i as i32 / fb.tiles_x() as i32) * t,
+                    ],
                 };
                 for &k in list {
                     frags += raster::rasterize(&shader, &tris[k as usize], &mut target, &state);

@@ -33,6 +33,10 @@ pub fn blinn_normalization(exponent: f32) -> f32 {
 
 /// `max(x, 0)^e`, clamped into `[0, 1]` (x is a cosine) and finite.
 fn pow_clamped(x: f32, e: f32) -> f32 {
+    // Outside the lobe (most fragments): 0^e = 0 for e > 0, without a powf.
+    if x <= 0.0 && e > 0.0 {
+        return 0.0;
+    }
     let x = x.clamp(0.0, 1.0);
     let y = x.powf(e.max(0.0));
     if y.is_finite() {
