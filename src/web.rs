@@ -6,7 +6,7 @@
 //! framebuffer. [`WebRenderer::render`] rebuilds the scene from the settings, renders it with
 //! the same single-threaded pipeline as the native library ([`crate::render::Renderer`]),
 //! encodes it to 8-bit sRGB with the same codes as the PNG writer
-//! ([`crate::output::linear_to_srgb8`]; [`srgb8`] is a faster equivalent), and returns the time
+//! ([`crate::output::linear_to_srgb8`]), and returns the time
 //! it took. The page then views
 //! the pixels in place: `new ImageData(new Uint8ClampedArray(memory.buffer, ptr, len), w, h)`
 //! with [`WebRenderer::pixels_ptr`] and [`WebRenderer::pixels_len`], so no JavaScript touches
@@ -38,6 +38,7 @@ use crate::light::{
     AreaLight, AreaShape, Attenuation, Cone, DirectionalLight, FlapFrame, Flaps, Light, Lighting,
     PointLight, SpotLight,
 };
+use crate::output::linear_to_srgb8;
 use crate::pipeline::Instant;
 use crate::render::{FrameStats, RenderOptions, Renderer};
 use crate::scene::{obj, primitives, Camera, Object, Projection, Scene};
@@ -81,74 +82,6 @@ const BUILTINS: [Builtin; 6] = [
     ("sphere", None, &[]),
     ("cube-on-plane", None, &[]),
 ];
-
-/// Buckets of the sRGB encoder: fewer than one threshold per bucket, since the smallest gap
-/// between two 8-bit sRGB thresholds (1/(255·12.92) ≈ 3.0e-4, in the linear segment) is wider
-/// than a bucket (1/4096 ≈ 2.4e-4).
-const SRGB_BUCKETS: usize = 4096;
-
-/// Per bucket `[b/4096, (b+1)/4096)`: the code at its start and the one threshold inside it.
-struct SrgbTable {
-    base: [u8; SRGB_BUCKETS],
-    step: [f32; SRGB_BUCKETS],
-}
-
-fn srgb_table() -> &'static SrgbTable {
-    static T: std::sync::OnceLock<Box<SrgbTable>> = std::sync::OnceLock::new();
-    T.get_or_init(|| {
-        // The thresholds of `output::linear_to_srgb8`: code k covers [T[k−1], T[k]).
-        let thresholds: Vec<f32> = (0..255)
-            .map(|k| {
-                let s = (k as f64 + 0.5) / 255.0;
-                (if s <= 0.040_45 {
-                    s / 12.92
-                } else {
-                    ((s + 0.055) / 1.055).powf(2.4)
-                }) as f32
-            })
-            .collect();
-        let mut t = Box::new(SrgbTable {
-            base: [0; SRGB_BUCKETS],
-            step: [f32::INFINITY; SRGB_BUCKETS],
-        });
-        for b in 0..SRGB_BUCKETS {
-            let lo = b as f32 / SRGB_BUCKETS as f32;
-            let hi = (b + 1) as f32 / SRGB_BUCKETS as f32;
-            let code = thresholds.partition_point(|&x| x <= lo);
-            t.base[b] = code as u8;
-            if let Some(&next) = thresholds.get(code) {
-                if next < hi {
-                    t.step[b] = next;
-                }
-            }
-        }
-        t
-    })
-}
-
-/// Linear value → 8-bit sRGB code, the same code as [`crate::output::linear_to_srgb8`] for
-/// every `f32` (NaN and values ≤ 0 → 0, ≥ 1 → 255), by one bucket lookup and one comparison
-/// instead of a binary search over the 255 thresholds.
-#[inline]
-pub fn srgb8(c: f32) -> u8 {
-    srgb_table().encode(c)
-}
-
-impl SrgbTable {
-    #[inline]
-    fn encode(&self, c: f32) -> u8 {
-        // (Branches measured faster in Chromium than a branch-free saturating-cast version.)
-        if c.is_nan() || c <= 0.0 {
-            0
-        } else if c >= 1.0 {
-            255
-        } else {
-            // c·4096 is exact (a power of two), so b is the bucket that holds c.
-            let b = ((c * SRGB_BUCKETS as f32) as usize).min(SRGB_BUCKETS - 1);
-            self.base[b] + (c >= self.step[b]) as u8
-        }
-    }
-}
 
 /// Largest width or height the page may ask for.
 pub const MAX_WEB_SIZE: u32 = 4096;
@@ -528,16 +461,15 @@ impl WebRenderer {
         let t2 = Instant::now();
         let rows = r.framebuffer().to_rows();
         let w = self.width as usize;
-        let table = srgb_table();
         let (x0, x1) = (x0 as usize, x1 as usize);
         for (src, dst) in rows.chunks_exact(w).zip(self.rgba.chunks_exact_mut(w * 4)) {
             for (c, px) in src[x0..x1]
                 .iter()
                 .zip(dst[x0 * 4..x1 * 4].chunks_exact_mut(4))
             {
-                px[0] = table.encode(c.x);
-                px[1] = table.encode(c.y);
-                px[2] = table.encode(c.z);
+                px[0] = linear_to_srgb8(c.x);
+                px[1] = linear_to_srgb8(c.y);
+                px[2] = linear_to_srgb8(c.z);
                 px[3] = 255;
             }
         }
@@ -986,35 +918,5 @@ impl WebRenderer {
     /// A copy of the RGBA8 image (for tests; the page uses [`WebRenderer::pixels_ptr`]).
     pub fn pixels(&self) -> Vec<u8> {
         self.rgba.clone()
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::output::linear_to_srgb8;
-
-    /// Both are step functions of c, so agreeing at every threshold, just below it, and at
-    /// every bucket boundary means agreeing everywhere.
-    #[test]
-    fn srgb8_equals_the_png_encoder() {
-        let t = srgb_table();
-        let mut points = vec![0.0, -0.0, -1.0, 1.0, 2.0, f32::NAN, f32::INFINITY, 1e-30];
-        for b in 0..SRGB_BUCKETS {
-            let lo = b as f32 / SRGB_BUCKETS as f32;
-            let hi = (b + 1) as f32 / SRGB_BUCKETS as f32;
-            // At most one threshold per bucket, the premise of the table.
-            assert!(
-                linear_to_srgb8(hi.next_down()) - linear_to_srgb8(lo) <= 1,
-                "bucket {b}"
-            );
-            points.extend([lo, lo.next_down(), lo.next_up()]);
-            if t.step[b].is_finite() {
-                points.extend([t.step[b], t.step[b].next_down(), t.step[b].next_up()]);
-            }
-        }
-        for c in points {
-            assert_eq!(srgb8(c), linear_to_srgb8(c), "{c:e}");
-        }
     }
 }

@@ -231,27 +231,31 @@ fn every_light_and_model_renders_and_bad_parameters_are_errors() {
 }
 
 #[wasm_bindgen_test]
-fn the_fast_srgb_encoder_gives_the_png_codes_here_too() {
-    // Both are step functions: equal at a dense grid, at every bucket boundary and around
-    // every code threshold (found by bisection on the PNG encoder) means equal everywhere.
+fn the_srgb_encoder_matches_its_thresholds_here_too() {
+    // The code of c is the number of thresholds T[k] = srgb⁻¹((k + 0.5)/255) (as f32) at or
+    // below c, computed here directly in f64; checked on a dense grid, at every bucket
+    // boundary and around every threshold.
     use illume::output::linear_to_srgb8;
+    let thresholds: Vec<f32> = (0..255)
+        .map(|k| {
+            let s = (k as f64 + 0.5) / 255.0;
+            (if s <= 0.040_45 {
+                s / 12.92
+            } else {
+                ((s + 0.055) / 1.055).powf(2.4)
+            }) as f32
+        })
+        .collect();
+    let code = |c: f32| thresholds.iter().filter(|&&t| t <= c).count() as u8;
     let mut points: Vec<f32> = (0..=200_000).map(|i| i as f32 / 200_000.0).collect();
     points.extend((0..=4096).map(|b| b as f32 / 4096.0));
-    for k in 1..=255u8 {
-        let (mut lo, mut hi) = (0.0f32, 1.0f32); // code(lo) < k <= code(hi)
-        while hi.next_down() > lo {
-            let mid = lo + (hi - lo) / 2.0;
-            let mid = if mid <= lo { lo.next_up() } else { mid };
-            if linear_to_srgb8(mid) >= k {
-                hi = mid;
-            } else {
-                lo = mid;
-            }
-        }
-        points.extend([lo, hi]);
+    for &t in &thresholds {
+        points.extend([t, t.next_down(), t.next_up()]);
     }
-    points.extend([-1.0, 0.0, 2.0, f32::NAN, f32::INFINITY]);
     for c in points {
-        assert_eq!(illume::web::srgb8(c), linear_to_srgb8(c), "{c:e}");
+        assert_eq!(linear_to_srgb8(c), code(c), "{c:e}");
+    }
+    for c in [-1.0, 0.0, 2.0, f32::NAN, f32::INFINITY] {
+        assert_eq!(linear_to_srgb8(c), if c >= 1.0 { 255 } else { 0 }, "{c:e}");
     }
 }

@@ -51,12 +51,60 @@ fn srgb_thresholds() -> &'static [f32; 255] {
     })
 }
 
-/// Linear [0, 1] → 8-bit sRGB code, rounding to nearest (NaN → 0).
+/// The definition the lookup table is checked against: a binary search over the thresholds.
+#[cfg(test)]
+fn linear_to_srgb8_search(c: f32) -> u8 {
+    srgb_thresholds().partition_point(|&x| x <= c) as u8
+}
+
+/// Buckets of the sRGB encoder: fewer than one threshold per bucket, since the smallest gap
+/// between two 8-bit sRGB thresholds (1/(255·12.92) ≈ 3.0e-4, in the linear segment) is wider
+/// than a bucket (1/4096 ≈ 2.4e-4).
+const SRGB_BUCKETS: usize = 4096;
+
+/// Per bucket `[b/4096, (b+1)/4096)`: the code at its start and the one threshold inside it.
+struct SrgbTable {
+    base: [u8; SRGB_BUCKETS],
+    step: [f32; SRGB_BUCKETS],
+}
+
+fn srgb_table() -> &'static SrgbTable {
+    static T: std::sync::OnceLock<Box<SrgbTable>> = std::sync::OnceLock::new();
+    T.get_or_init(|| {
+        let thresholds = srgb_thresholds();
+        let mut t = Box::new(SrgbTable {
+            base: [0; SRGB_BUCKETS],
+            step: [f32::INFINITY; SRGB_BUCKETS],
+        });
+        for b in 0..SRGB_BUCKETS {
+            let lo = b as f32 / SRGB_BUCKETS as f32;
+            let hi = (b + 1) as f32 / SRGB_BUCKETS as f32;
+            let code = thresholds.partition_point(|&x| x <= lo);
+            t.base[b] = code as u8;
+            if let Some(&next) = thresholds.get(code) {
+                if next < hi {
+                    t.step[b] = next;
+                }
+            }
+        }
+        t
+    })
+}
+
+/// Linear [0, 1] → 8-bit sRGB code, rounding to nearest (NaN and values ≤ 0 → 0, ≥ 1 → 255):
+/// one bucket lookup and one comparison instead of a `powf` per channel.
 #[inline]
 pub fn linear_to_srgb8(c: f32) -> u8 {
-    let t = srgb_thresholds();
-    // partition_point: number of thresholds ≤ c, i.e. the code.
-    t.partition_point(|&x| x <= c) as u8
+    if c.is_nan() || c <= 0.0 {
+        0
+    } else if c >= 1.0 {
+        255
+    } else {
+        let t = srgb_table();
+        // c·4096 is exact (a power of two), so b is the bucket that holds c.
+        let b = ((c * SRGB_BUCKETS as f32) as usize).min(SRGB_BUCKETS - 1);
+        t.base[b] + (c >= t.step[b]) as u8
+    }
 }
 
 /// A rendered image: linear RGB, row-major, row 0 at the top.
@@ -103,6 +151,24 @@ impl Image {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Both are step functions of c, so agreeing at every threshold, just below it, and at
+    /// every bucket boundary means agreeing everywhere.
+    #[test]
+    fn bucket_table_equals_the_threshold_search() {
+        let t = srgb_table();
+        let mut points = vec![0.0, -0.0, -1.0, 1.0, 2.0, f32::NAN, f32::INFINITY, 1e-30];
+        for b in 0..SRGB_BUCKETS {
+            let lo = b as f32 / SRGB_BUCKETS as f32;
+            points.extend([lo, lo.next_down(), lo.next_up()]);
+            if t.step[b].is_finite() {
+                points.extend([t.step[b], t.step[b].next_down(), t.step[b].next_up()]);
+            }
+        }
+        for c in points {
+            assert_eq!(linear_to_srgb8(c), linear_to_srgb8_search(c), "{c:e}");
+        }
+    }
 
     #[test]
     fn srgb_round_trip_and_anchors() {
