@@ -7,7 +7,11 @@
 //!    with the triangle's normal cone (mean normal, spread σ = largest angle to a vertex
 //!    normal). If the angle between H and the mean normal is below σ + θb, where θb is the
 //!    angle at which the specular lobe falls below the budget (Phong: ½·acos((b/ks)^(1/n)),
-//!    Blinn: acos((b/ks)^(1/n)), Cook–Torrance: 3m), the peak may lie inside: per fragment.
+//!    Blinn: acos((b/ks)^(1/n)), Cook–Torrance: 3m; widened by an area light's angular
+//!    radius), the peak may lie inside: per fragment. For an area light this applies only
+//!    when its widened lobe is *narrow*, below 2·(σ + the triangle's angular size from the eye
+//!    and from the light); a broader reflection cannot hide between the sample points of
+//!    test 5, which then decides.
 //! 2. **Spot light footprint**: if a Warn light's axis meets the triangle's plane within its
 //!    circumscribing circle (where its peak and any cone or flap edge are), or the cone/flap
 //!    test differs between the vertices: per fragment.
@@ -158,7 +162,20 @@ impl<'a> AutoShader<'a> {
                 } else {
                     0.0
                 };
-                if h.dot(mean).clamp(-1.0, 1.0).acos() < spread + lobe + extra {
+                // How far H can swing over the triangle: its normal spread plus its angular
+                // size seen from the eye and from the light.
+                let eye_dist = match s.camera.projection {
+                    crate::scene::Projection::Perspective { .. } => s.camera.eye.distance(centroid),
+                    crate::scene::Projection::Orthographic { .. } => f32::INFINITY,
+                };
+                let light_dist = to_light.length();
+                let swing = spread + radius / eye_dist.max(1e-6) + radius / light_dist.max(1e-6);
+                // An area light's reflection broader than that swing cannot hide between the
+                // sample points of test 5, which then decides. (Point-like lights keep the test:
+                // measured, relaxing it for them let Cook–Torrance's grazing peak slip through.)
+                let width = lobe + extra;
+                let narrow = extra == 0.0 || width < 2.0 * swing;
+                if narrow && h.dot(mean).clamp(-1.0, 1.0).acos() < spread + width {
                     return true;
                 }
             }
