@@ -40,7 +40,7 @@ pub fn shade(material: &Material, lighting: &Lighting, p: Vec3, n: Vec3, v: Vec3
     let Some(n) = n.try_normalize() else {
         return sanitize(out);
     };
-    let v = v.try_normalize().unwrap_or(Vec3::ZERO);
+    let v = unit_or_zero(v);
     for light in &lighting.lights {
         out += light_contribution(material, light, p, n, v);
     }
@@ -76,6 +76,17 @@ pub fn light_contribution(material: &Material, light: &Light, p: Vec3, n: Vec3, 
             }
             None => Vec3::ZERO,
         },
+    }
+}
+
+/// `v` if it is already unit length (the common case: callers pass normalised vectors), else
+/// `v` normalised, or zero. Skips a square root and a division per call on the hot path.
+#[inline]
+pub(crate) fn unit_or_zero(v: Vec3) -> Vec3 {
+    if (v.length_squared() - 1.0).abs() <= 1e-6 {
+        v
+    } else {
+        v.try_normalize().unwrap_or(Vec3::ZERO)
     }
 }
 

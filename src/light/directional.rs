@@ -18,7 +18,10 @@ pub struct DirectionalLight {
 impl DirectionalLight {
     /// `L = −normalize(direction)` everywhere; `None` for a zero or non-finite direction.
     pub fn incident(&self, _p: Vec3) -> Option<Incident> {
-        let l = (-self.direction).try_normalize()?;
+        let l = crate::illumination::unit_or_zero(-self.direction);
+        if l == Vec3::ZERO {
+            return None;
+        }
         Some(Incident {
             l,
             intensity: self.intensity,

@@ -155,7 +155,7 @@ impl Shader for PhongShader<'_> {
 
     #[inline(always)]
     fn fragment(&self, (p, n): &(Vec3, Vec3), _: &()) -> Vec3 {
-        // Interpolated normals are shorter than 1 between vertices: renormalise.
-        self.0.illuminate(*p, n.normalize_or_zero())
+        // Interpolated normals are shorter than 1 between vertices: `shade` renormalises.
+        self.0.illuminate(*p, *n)
     }
 }
