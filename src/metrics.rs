@@ -84,13 +84,6 @@ fn clamp01(c: Vec3) -> Vec3 {
     c.clamp(Vec3::ZERO, Vec3::ONE)
 }
 
-/// Coverage of a rendered image: pixels that differ from the background colour. (The
-/// rasterizer's own coverage is not kept; a shaded pixel equal to the background is rare and
-/// only moves it from "compared" to "mismatch".)
-pub fn coverage_of(img: &Image, background: Vec3) -> Vec<bool> {
-    img.pixels.iter().map(|&p| p != background).collect()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,5 +1,7 @@
 //! Rendering a [`Scene`]: prepare world-space geometry once, then draw frames.
 
+use std::sync::Arc;
+
 use glam::Mat4;
 use serde::Serialize;
 
@@ -54,7 +56,8 @@ pub struct FrameStats {
 /// A scene prepared for repeated frames: world-space meshes and a framebuffer.
 pub struct Renderer<'s> {
     scene: &'s Scene,
-    world: Vec<Mesh>,
+    /// World-space meshes; an object already in world space shares its mesh, uncopied.
+    world: Vec<Arc<Mesh>>,
     frequencies: Vec<Frequency>,
     materials: Vec<Material>,
     fb: Framebuffer,
@@ -75,9 +78,9 @@ impl<'s> Renderer<'s> {
             .iter()
             .map(|o| {
                 if o.transform == Mat4::IDENTITY {
-                    (*o.mesh).clone()
+                    o.mesh.clone()
                 } else {
-                    o.mesh.transformed(o.transform)
+                    Arc::new(o.mesh.transformed(o.transform))
                 }
             })
             .collect();

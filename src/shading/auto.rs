@@ -77,6 +77,9 @@ pub struct AutoShader<'a> {
     colors: Vec<Vec3>,
     budget: f32,
     half_size: [f32; 2],
+    /// Centre and radius of each light's outline (area lights; zero for the others),
+    /// computed once rather than per triangle.
+    extents: Vec<(Vec3, f32)>,
     /// Angle below which a specular lobe is above the budget, or `None` (no specular term).
     lobe: Option<f32>,
 }
@@ -103,9 +106,19 @@ impl<'a> AutoShader<'a> {
                 _ => Some(std::f32::consts::FRAC_PI_2),
             }
         };
+        let extents = s
+            .lighting
+            .lights
+            .iter()
+            .map(|l| match l {
+                Light::Area(a) => extent(&a.shape),
+                _ => (Vec3::ZERO, 0.0),
+            })
+            .collect();
         AutoShader {
             s,
             colors,
+            extents,
             budget: budget.max(0.0),
             half_size: [width as f32 * 0.5, height as f32 * 0.5],
             lobe,
@@ -147,34 +160,33 @@ impl<'a> AutoShader<'a> {
             .fold(0.0, f32::max);
         let v = s.camera.view_dir(centroid);
         let face_n = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
-        for light in &s.lighting.lights {
+        let eye_dist = match s.camera.projection {
+            crate::scene::Projection::Perspective { .. } => s.camera.eye.distance(centroid),
+            crate::scene::Projection::Orthographic { .. } => f32::INFINITY,
+        };
+        for (light, &(area_centre, area_radius)) in s.lighting.lights.iter().zip(&self.extents) {
             let (to_light, pos) = match light {
                 Light::Directional(d) => (-d.direction.normalize_or_zero(), None),
                 Light::Point(pl) => (pl.position - centroid, Some(pl.position)),
                 Light::Spot(sp) => (sp.position - centroid, Some(sp.position)),
-                Light::Area(a) => (extent(&a.shape).0 - centroid, None),
+                Light::Area(_) => (area_centre - centroid, None),
             };
             let l = to_light.normalize_or_zero();
             if let Some(lobe) = self.lobe {
                 let h = (l + v).normalize_or_zero();
-                let extra = if let Light::Area(a) = light {
-                    (extent(&a.shape).1 / to_light.length().max(1e-6)).atan()
+                // An area light's reflection broader than the swing of H over the triangle
+                // (normal spread + angular size from the eye and from the light) cannot hide
+                // between the sample points of test 5, which then decides. Point-like lights
+                // keep the test: measured, relaxing it for them let Cook–Torrance's grazing
+                // peak slip through.
+                let (width, narrow) = if let Light::Area(_) = light {
+                    let d = to_light.length().max(1e-6);
+                    let width = lobe + (area_radius / d).atan();
+                    let swing = spread + radius / eye_dist.max(1e-6) + radius / d;
+                    (width, width < 2.0 * swing)
                 } else {
-                    0.0
+                    (lobe, true)
                 };
-                // How far H can swing over the triangle: its normal spread plus its angular
-                // size seen from the eye and from the light.
-                let eye_dist = match s.camera.projection {
-                    crate::scene::Projection::Perspective { .. } => s.camera.eye.distance(centroid),
-                    crate::scene::Projection::Orthographic { .. } => f32::INFINITY,
-                };
-                let light_dist = to_light.length();
-                let swing = spread + radius / eye_dist.max(1e-6) + radius / light_dist.max(1e-6);
-                // An area light's reflection broader than that swing cannot hide between the
-                // sample points of test 5, which then decides. (Point-like lights keep the test:
-                // measured, relaxing it for them let Cook–Torrance's grazing peak slip through.)
-                let width = lobe + extra;
-                let narrow = extra == 0.0 || width < 2.0 * swing;
                 if narrow && h.dot(mean).clamp(-1.0, 1.0).acos() < spread + width {
                     return true;
                 }
@@ -216,7 +228,7 @@ impl<'a> AutoShader<'a> {
         ] {
             let q = p[0] * w[0] + p[1] * w[1] + p[2] * w[2];
             let nn = n[0] * w[0] + n[1] * w[1] + n[2] * w[2];
-            let exact = s.illuminate(q, nn.normalize_or_zero());
+            let exact = s.illuminate(q, nn);
             let lerp = c[0] * w[0] + c[1] * w[1] + c[2] * w[2];
             if (clamp(exact) - clamp(lerp)).abs().max_element() > self.budget {
                 return true;
@@ -254,7 +266,8 @@ impl Shader for AutoShader<'_> {
     #[inline(always)]
     fn fragment(&self, (c, (p, n)): &Self::Varyings, per_fragment: &bool) -> Vec3 {
         if *per_fragment {
-            self.s.illuminate(*p, n.normalize_or_zero())
+            // `shade` renormalises the interpolated normal.
+            self.s.illuminate(*p, *n)
         } else {
             *c
         }
