@@ -15,6 +15,8 @@ use illume::scene::{file, obj};
 use illume::{Frequency, RenderOptions, Scene, Shader};
 
 mod common;
+#[path = "../fuzz/harness.rs"]
+mod harness;
 
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("illume-regressions-{}", std::process::id()));
@@ -127,86 +129,13 @@ fn files(dir: &str) -> Vec<PathBuf> {
     v
 }
 
-/// The obj target's steps.
-fn run_obj_input(data: &[u8]) {
-    const SEP: &[u8] = b"\n#MTL\n";
-    let (o, mtl) = match data.windows(SEP.len()).position(|w| w == SEP) {
-        Some(i) => (&data[..i], Some(&data[i + SEP.len()..])),
-        None => (data, None),
-    };
-    let flat = data.first().is_some_and(|b| b & 1 == 1);
-    let loaded = obj::load_obj_bytes(Path::new("fuzz.obj"), o, flat, |_| {
-        mtl.map(<[u8]>::to_vec).ok_or_else(|| "no MTL".to_string())
-    });
-    let Ok(objects) = loaded else { return };
-    let Ok(scene) = Scene::around(objects) else {
-        return;
-    };
-    for f in Frequency::ALL {
-        let opts = RenderOptions {
-            width: 32,
-            height: 32,
-            shading: Some(f),
-            ..Default::default()
-        };
-        if let Ok(img) = illume::render(&scene, &opts) {
-            assert_eq!(img.pixels.len(), 32 * 32);
-        }
-    }
-}
-
-/// The triangles target's steps, counting: no pixel may be covered more often than there are
-/// triangles (fuzz/triangles crash-0e9611a4…: a triangle whose clipped polygon folded over
-/// itself covered a pixel twice).
-fn run_triangles_input(data: &[u8]) {
-    if data.len() < 4 {
-        return;
-    }
-    let (hdr, rest) = data.split_at(4);
-    let (w, h) = (1 + hdr[1] as u32 % 130, 1 + hdr[2] as u32 % 130);
-    let idx_len = (hdr[3] as usize * 3).min(rest.len());
-    let (vbytes, ibytes) = rest.split_at(rest.len() - idx_len);
-    let f = |b: &[u8]| f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
-    let clip: Vec<Vec4> = vbytes
-        .chunks_exact(16)
-        .map(|c| Vec4::new(f(&c[0..]), f(&c[4..]), f(&c[8..]), f(&c[12..])))
-        .collect();
-    let indices: Vec<[u32; 3]> = if ibytes.is_empty() {
-        (0..clip.len() as u32 / 3)
-            .map(|i| [3 * i, 3 * i + 1, 3 * i + 2])
-            .collect()
-    } else {
-        ibytes
-            .chunks_exact(3)
-            .map(|c| [c[0] as u32, c[1] as u32, c[2] as u32])
-            .collect()
-    };
-    let state = common::COUNT;
-    let mut fb = Framebuffer::new(w, h).unwrap();
-    let shader = common::Flat {
-        clip: &clip,
-        value: Vec3::ONE,
-    };
-    let st = draw(&mut fb, &shader, clip.len(), &indices, &state);
-    assert_eq!(st.triangles_in, indices.len() as u64);
-    for y in 0..h {
-        for x in 0..w {
-            let n = fb.pixel(x, y).x;
-            assert!(
-                n <= indices.len() as f32,
-                "pixel ({x},{y}) covered {n} times"
-            );
-        }
-    }
-}
-
 #[test]
 fn fuzz_seeds_and_crash_inputs_replay_cleanly() {
     let root = env!("CARGO_MANIFEST_DIR");
     let mut n = 0;
     for kind in ["seeds", "regressions"] {
         for p in files(&format!("{root}/fuzz/{kind}/obj")) {
-            run_obj_input(&std::fs::read(&p).unwrap());
+            harness::obj(&std::fs::read(&p).unwrap());
             n += 1;
         }
         for p in files(&format!("{root}/fuzz/{kind}/scene")) {
@@ -217,7 +146,9 @@ fn fuzz_seeds_and_crash_inputs_replay_cleanly() {
             n += 1;
         }
         for p in files(&format!("{root}/fuzz/{kind}/triangles")) {
-            run_triangles_input(&std::fs::read(&p).unwrap());
+            // Counting coverage whatever the input's flags (crash-0e9611a4…: a triangle whose
+            // clipped polygon folded over itself covered a pixel twice).
+            harness::triangles(&std::fs::read(&p).unwrap(), true);
             n += 1;
         }
     }
