@@ -24,7 +24,7 @@ fn stages(c: &mut Criterion) {
         camera: &scene.camera,
         view_proj: vp,
     };
-    let shader = PhongShader(inputs);
+    let shader = PhongShader::new(inputs);
     let n = mesh.positions.len();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
@@ -71,6 +71,7 @@ fn stages(c: &mut Criterion) {
     let state = RasterState::default();
     let mut color = vec![glam::Vec3::ZERO; 4096];
     let mut depth = vec![1.0f32; 4096];
+    let mut scratch = raster::TileScratch::default();
     g.bench_function("raster+shade", |b| {
         b.iter(|| {
             let mut frags = 0;
@@ -86,8 +87,10 @@ fn stages(c: &mut Criterion) {
                     ],
                 };
                 for &k in list {
-                    frags += raster::rasterize(&shader, &tris[k as usize], &mut target, &state);
+                    let tri = &tris[k as usize];
+                    frags += raster::rasterize(&shader, tri, &mut target, &state, &mut scratch);
                 }
+                frags += raster::resolve(&shader, &mut target, &mut scratch);
             }
             frags
         })

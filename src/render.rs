@@ -147,14 +147,24 @@ impl<'s> Renderer<'s> {
                     &mesh.indices,
                     &state,
                 ),
-                Frequency::Phong => {
-                    draw(&mut self.fb, &PhongShader(inputs), n, &mesh.indices, &state)
-                }
+                Frequency::Phong => draw(
+                    &mut self.fb,
+                    &PhongShader::new(inputs),
+                    n,
+                    &mesh.indices,
+                    &state,
+                ),
                 Frequency::Auto => {
                     let (w, h) = (self.fb.width(), self.fb.height());
                     let tris = mesh.indices.len();
                     if prefers_fragments(&mesh.positions, tris, self.view_proj, w, h) {
-                        draw(&mut self.fb, &PhongShader(inputs), n, &mesh.indices, &state)
+                        draw(
+                            &mut self.fb,
+                            &PhongShader::new(inputs),
+                            n,
+                            &mesh.indices,
+                            &state,
+                        )
                     } else {
                         let shader = AutoShader::new(inputs, self.max_error, w, h);
                         draw(&mut self.fb, &shader, n, &mesh.indices, &state)

@@ -1,5 +1,10 @@
 //! Colour and depth storage, kept tile by tile (64×64, as llvmpipe) so each tile's pixels
 //! are one contiguous slice that a worker owns while it rasterizes.
+//!
+//! Clearing is deferred ("fast clear", as GPUs and llvmpipe's per-tile clear command do):
+//! [`Framebuffer::clear`] only marks every tile, and a marked tile is filled by the worker
+//! that first rasterizes into it, while its 64 KiB are in that core's cache. Tiles no
+//! triangle touches are never written; reading them yields the clear values.
 
 use glam::Vec3;
 
@@ -25,6 +30,10 @@ pub struct Framebuffer {
     pub(crate) color: Vec<Vec3>,
     /// Depth, same layout as `color`.
     pub(crate) depth: Vec<f32>,
+    /// `cleared[t]`: tile `t` logically holds `clear_color` and depth 1; its storage is stale.
+    pub(crate) cleared: Vec<bool>,
+    /// The colour of cleared tiles.
+    pub(crate) clear_color: Vec3,
 }
 
 /// Checks an image size against the documented limits before anything is allocated.
@@ -62,6 +71,8 @@ impl Framebuffer {
             tiles_y,
             color: vec![Vec3::ZERO; n],
             depth: vec![1.0; n],
+            cleared: vec![false; (tiles_x * tiles_y) as usize],
+            clear_color: Vec3::ZERO,
         })
     }
 
@@ -82,12 +93,23 @@ impl Framebuffer {
         self.tiles_y
     }
 
-    /// Sets every pixel to `color` and every depth to 1 (the far plane).
+    /// Sets every pixel to `color` and every depth to 1 (the far plane). Constant time per
+    /// tile: the pixels are written when a draw first touches the tile.
     pub fn clear(&mut self, color: Vec3) {
-        super::par::for_each_chunk2(&mut self.color, &mut self.depth, TILE_PIXELS, |_, c, d| {
-            c.fill(color);
-            d.fill(1.0);
-        });
+        self.cleared.fill(true);
+        self.clear_color = color;
+    }
+
+    /// Writes the clear values into one tile's storage (the deferred part of [`Framebuffer::clear`]).
+    pub(crate) fn materialize(color: &mut [Vec3], depth: &mut [f32], clear_color: Vec3) {
+        // Four 12-byte pixels = three 16-byte stores; `fill` stores 12 bytes at a time (3× slower).
+        let four = [clear_color; 4];
+        let mut chunks = color.chunks_exact_mut(4);
+        for c in &mut chunks {
+            c.copy_from_slice(&four);
+        }
+        chunks.into_remainder().fill(clear_color);
+        depth.fill(1.0);
     }
 
     #[inline]
@@ -96,14 +118,29 @@ impl Framebuffer {
         t as usize * TILE_PIXELS + ((y % TILE) * TILE + x % TILE) as usize
     }
 
+    #[inline]
+    fn is_cleared(&self, offset: usize) -> bool {
+        self.cleared[offset / TILE_PIXELS]
+    }
+
     /// Colour of pixel (x, y), row 0 at the top.
     pub fn pixel(&self, x: u32, y: u32) -> Vec3 {
-        self.color[self.offset(x, y)]
+        let o = self.offset(x, y);
+        if self.is_cleared(o) {
+            self.clear_color
+        } else {
+            self.color[o]
+        }
     }
 
     /// Depth of pixel (x, y).
     pub fn depth_at(&self, x: u32, y: u32) -> f32 {
-        self.depth[self.offset(x, y)]
+        let o = self.offset(x, y);
+        if self.is_cleared(o) {
+            1.0
+        } else {
+            self.depth[o]
+        }
     }
 
     /// Row-major linear colour, `width × height` values.
@@ -114,9 +151,42 @@ impl Framebuffer {
                 let x0 = tx * TILE;
                 let n = (self.width - x0).min(TILE) as usize;
                 let start = self.offset(x0, y);
-                out.extend_from_slice(&self.color[start..start + n]);
+                if self.is_cleared(start) {
+                    out.extend(std::iter::repeat_n(self.clear_color, n));
+                } else {
+                    out.extend_from_slice(&self.color[start..start + n]);
+                }
             }
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn deferred_clear_reads_back_as_cleared() {
+        let mut fb = Framebuffer::new(70, 3).unwrap();
+        let c = Vec3::new(0.25, 0.5, 1.0);
+        fb.color[5] = Vec3::ONE; // stale storage must not show through
+        fb.depth[5] = 0.5;
+        fb.clear(c);
+        assert_eq!(fb.pixel(5, 0), c);
+        assert_eq!(fb.depth_at(5, 0), 1.0);
+        assert!(fb.to_rows().iter().all(|&p| p == c));
+        // A tile a draw touched is materialised and unmarked; its neighbour stays cleared.
+        let (color, depth) = (&mut fb.color[..TILE_PIXELS], &mut fb.depth[..TILE_PIXELS]);
+        Framebuffer::materialize(color, depth, c);
+        fb.color[1] = Vec3::X;
+        fb.cleared[0] = false;
+        assert_eq!(fb.pixel(1, 0), Vec3::X);
+        assert_eq!(fb.pixel(0, 0), c);
+        assert_eq!(fb.pixel(69, 2), c);
+        let rows = fb.to_rows();
+        assert_eq!(rows.len(), 210);
+        assert_eq!(rows[1], Vec3::X);
+        assert_eq!(rows.iter().filter(|&&p| p == c).count(), 209);
     }
 }

@@ -40,8 +40,11 @@ pub struct DrawStats {
     pub culled: u64,
     /// Triangles that had to be clipped (near/far plane or guard band).
     pub clipped: u64,
-    /// Fragments that passed the depth test and were shaded.
+    /// Fragments that passed the depth test when they were rasterized.
     pub fragments_shaded: u64,
+    /// Shader invocations: pixels shaded once their tile's depth was resolved (fewer than
+    /// `fragments_shaded` where triangles overlap; equal with [`Blend::Add`]).
+    pub pixels_shaded: u64,
     /// Vertex stage time.
     pub vertex_ms: f64,
     /// Clip + triangle setup time.
@@ -59,6 +62,7 @@ impl DrawStats {
         self.culled += o.culled;
         self.clipped += o.clipped;
         self.fragments_shaded += o.fragments_shaded;
+        self.pixels_shaded += o.pixels_shaded;
         self.vertex_ms += o.vertex_ms;
         self.setup_ms += o.setup_ms;
         self.bin_ms += o.bin_ms;
@@ -126,27 +130,45 @@ pub fn draw<S: Shader>(
 
     let tiles_x = fb.tiles_x() as i32;
     let t = TILE as i32;
-    let frags = par::for_each_chunk2(
+    let (cleared, clear_color) = (&fb.cleared, fb.clear_color);
+    let counts = par::for_each_chunk2_init(
         &mut fb.color,
         &mut fb.depth,
         framebuffer::TILE_PIXELS,
-        |i, color, depth| {
+        raster::TileScratch::default,
+        |scratch, i, color, depth| {
+            if bins.iter().all(|b| b.lists[i].is_empty()) {
+                return (0, 0, false);
+            }
+            if cleared[i] {
+                Framebuffer::materialize(color, depth, clear_color);
+            }
             let mut target = TileTarget {
                 color,
                 depth,
                 origin: [(i as i32 % tiles_x) * t, (i as i32 / tiles_x) * t],
             };
-            let mut n = 0;
+            let mut kept = 0;
             for (ch, b) in front.iter().zip(&bins) {
                 for &k in &b.lists[i] {
-                    n += raster::rasterize(shader, &ch.tris[k as usize], &mut target, state);
+                    let tri = &ch.tris[k as usize];
+                    kept += raster::rasterize(shader, tri, &mut target, state, scratch);
                 }
             }
-            n
+            let shaded = if state.blend == Blend::Replace {
+                raster::resolve(shader, &mut target, scratch)
+            } else {
+                kept
+            };
+            (kept, shaded, true)
         },
     );
+    for (i, &(kept, shaded, touched)) in counts.iter().enumerate() {
+        stats.fragments_shaded += kept;
+        stats.pixels_shaded += shaded;
+        fb.cleared[i] &= !touched;
+    }
     let t4 = Instant::now();
-    stats.fragments_shaded = frags.iter().sum();
     stats.vertex_ms = ms(t0, t1);
     stats.setup_ms = ms(t1, t2);
     stats.bin_ms = ms(t2, t3);

@@ -58,6 +58,38 @@ where
     }
 }
 
+/// [`for_each_chunk2`] with per-worker state: `init()` runs once per worker (rayon's
+/// `map_init`), and `f(state, i, a_chunk, b_chunk)` may reuse it from chunk to chunk.
+pub fn for_each_chunk2_init<A: Send, B: Send, R: Send, T, I, F>(
+    a: &mut [A],
+    b: &mut [B],
+    chunk: usize,
+    init: I,
+    f: F,
+) -> Vec<R>
+where
+    I: Fn() -> T + Sync + Send,
+    F: Fn(&mut T, usize, &mut [A], &mut [B]) -> R + Sync + Send,
+{
+    #[cfg(feature = "parallel")]
+    {
+        a.par_chunks_mut(chunk)
+            .zip(b.par_chunks_mut(chunk))
+            .enumerate()
+            .map_init(init, |t, (i, (a, b))| f(t, i, a, b))
+            .collect()
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        let mut t = init();
+        a.chunks_mut(chunk)
+            .zip(b.chunks_mut(chunk))
+            .enumerate()
+            .map(|(i, (a, b))| f(&mut t, i, a, b))
+            .collect()
+    }
+}
+
 /// Number of worker threads available to [`map`].
 pub fn threads() -> usize {
     #[cfg(feature = "parallel")]

@@ -1,15 +1,20 @@
-//! Tile rasterization: 8×8 blocks classified whole (reject / accept / test each pixel), an
-//! early depth test before the fragment shader, perspective-correct interpolation.
+//! Tile rasterization, deferred: [`rasterize`] walks each triangle's 8×8 blocks (classified
+//! whole: reject / accept / test each pixel), evaluates a block row as [`LANES`] pixels at once
+//! (integer edge test, depth test, depth write), and stores the perspective-correct varyings of
+//! the surviving fragments in the tile's [`TileScratch`]; [`resolve`] then shades every pixel
+//! that kept a fragment exactly once, [`LANES`] neighbours per call of
+//! [`Shader::fragments`]. A pixel covered by several triangles is therefore shaded once (no
+//! overdraw shading) and tiny triangles still fill whole shading batches.
 
 use glam::Vec3;
 
 use super::bin::{classify, Coverage};
-use super::framebuffer::TILE;
+use super::framebuffer::{TILE, TILE_PIXELS};
 use super::setup::{Triangle, HALF, ONE};
-use crate::shading::{Shader, Varyings};
+use crate::shading::{Lanes, Shader, Varyings, LANES, MAX_COMPONENTS};
 
-/// Block edge for whole-block accept/reject.
-pub const BLOCK: i32 = 8;
+/// Block edge for whole-block accept/reject; one block row is one batch of [`LANES`] pixels.
+pub const BLOCK: i32 = LANES as i32;
 
 /// How fragments combine with what is already in the framebuffer.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -55,13 +60,51 @@ pub struct TileTarget<'a> {
     pub origin: [i32; 2],
 }
 
-/// Rasterizes `tri` into the tile; returns the number of fragments shaded.
+/// Per-worker storage of the fragments a tile keeps until [`resolve`] shades them: the
+/// varyings (component-major per run of [`LANES`] pixels) and face value of the nearest
+/// fragment so far at each pixel, and a bit per pixel saying whether there is one. Allocated
+/// once per worker, reused for every tile.
+pub struct TileScratch<V, F> {
+    /// `soa[g·N + c][lane]`: component `c` of pixel `g·LANES + lane` (N = V::COMPONENTS).
+    soa: Vec<[f32; LANES]>,
+    faces: Vec<F>,
+    /// Bit `x` of `pending[y]`: pixel (x, y) of the tile holds an unshaded fragment.
+    pending: [u64; TILE as usize],
+    _v: std::marker::PhantomData<V>,
+}
+
+impl<V: Varyings, F: Copy> Default for TileScratch<V, F> {
+    fn default() -> Self {
+        TileScratch {
+            soa: Vec::new(),
+            faces: Vec::new(),
+            pending: [0; TILE as usize],
+            _v: std::marker::PhantomData,
+        }
+    }
+}
+
+impl<V: Varyings, F: Copy> TileScratch<V, F> {
+    /// Fills the buffers on first use (any value will do: only pending pixels are read back).
+    #[inline]
+    fn prepare(&mut self, f: &F) {
+        if self.faces.len() < TILE_PIXELS {
+            self.soa = vec![[0.0; LANES]; TILE_PIXELS / LANES * V::COMPONENTS];
+            self.faces = vec![*f; TILE_PIXELS];
+        }
+    }
+}
+
+/// Rasterizes `tri` into the tile; returns the number of fragments that passed the depth
+/// test. With [`Blend::Replace`] their shading waits for [`resolve`]; with [`Blend::Add`]
+/// every fragment is shaded and added at once.
 #[inline]
 pub fn rasterize<S: Shader>(
     shader: &S,
     tri: &Triangle<S::Varyings, S::Face>,
     tile: &mut TileTarget<'_>,
     state: &RasterState,
+    scratch: &mut TileScratch<S::Varyings, S::Face>,
 ) -> u64 {
     let [ox, oy] = tile.origin;
     let t = TILE as i32;
@@ -72,7 +115,12 @@ pub fn rasterize<S: Shader>(
     if x0 > x1 || y0 > y1 {
         return 0;
     }
-    let mut shaded = 0;
+    const {
+        assert!(<S::Varyings as Varyings>::COMPONENTS <= MAX_COMPONENTS);
+    }
+    scratch.prepare(&tri.face);
+    let deferred = state.blend == Blend::Replace;
+    let mut kept = 0;
     // Blocks aligned to the tile grid.
     let mut by = oy + ((y0 - oy) / BLOCK) * BLOCK;
     while by <= y1 {
@@ -80,76 +128,230 @@ pub fn rasterize<S: Shader>(
         let mut bx = ox + ((x0 - ox) / BLOCK) * BLOCK;
         while bx <= x1 {
             let (px0, px1) = (bx.max(x0), (bx + BLOCK - 1).min(x1));
-            match classify(tri, px0, py0, px1, py1) {
-                Coverage::Outside => {}
-                Coverage::Inside => {
-                    shaded += block::<S, true>(shader, tri, tile, state, [px0, py0, px1, py1])
+            // Lanes px0 − bx ..= px1 − bx of each block row lie inside the bounding box.
+            let lanes = (0xFFu32 << (px0 - bx)) & (0xFFu32 >> (BLOCK - 1 - (px1 - bx)));
+            let rect = Rect {
+                bx,
+                rows: [py0, py1],
+                lanes: lanes as u8,
+            };
+            match (classify(tri, px0, py0, px1, py1), deferred) {
+                (Coverage::Outside, _) => {}
+                (Coverage::Inside, true) => {
+                    kept += block::<S, true, true>(shader, tri, tile, state, scratch, rect)
                 }
-                Coverage::Partial => {
-                    shaded += block::<S, false>(shader, tri, tile, state, [px0, py0, px1, py1])
+                (Coverage::Partial, true) => {
+                    kept += block::<S, false, true>(shader, tri, tile, state, scratch, rect)
+                }
+                (Coverage::Inside, false) => {
+                    kept += block::<S, true, false>(shader, tri, tile, state, scratch, rect)
+                }
+                (Coverage::Partial, false) => {
+                    kept += block::<S, false, false>(shader, tri, tile, state, scratch, rect)
                 }
             }
             bx += BLOCK;
         }
         by += BLOCK;
     }
-    shaded
+    kept
 }
 
-/// Walks the pixels of one block; `FULL` skips the per-pixel edge test.
+/// The part of one 8×8 block inside a triangle's bounding box.
+#[derive(Clone, Copy)]
+struct Rect {
+    /// Left pixel column of the block.
+    bx: i32,
+    /// First and last row.
+    rows: [i32; 2],
+    /// Lanes (columns `bx + i`) inside the bounding box.
+    lanes: u8,
+}
+
+/// One block, a row of [`LANES`] pixels at a time. `FULL`: the block is inside all three
+/// edges, so the edge test is skipped. `DEFER`: store fragments for [`resolve`] instead of
+/// shading and adding them here.
 #[inline(always)]
-fn block<S: Shader, const FULL: bool>(
+fn block<S: Shader, const FULL: bool, const DEFER: bool>(
     shader: &S,
     tri: &Triangle<S::Varyings, S::Face>,
     tile: &mut TileTarget<'_>,
     state: &RasterState,
-    [px0, py0, px1, py1]: [i32; 4],
+    scratch: &mut TileScratch<S::Varyings, S::Face>,
+    rect: Rect,
 ) -> u64 {
     let [ox, oy] = tile.origin;
-    let [e0, e1, e2] = &tri.edges;
-    let sx = px0 as i64 * ONE + HALF;
-    let mut shaded = 0;
-    for py in py0..=py1 {
+    let sx = rect.bx as i64 * ONE + HALF;
+    let steps = tri.edges.map(|e| e.a * ONE);
+    let bias = tri.edges.map(|e| e.bias);
+    // Barycentric weights l_i = E_i / (2·area) along a row: l_i(lane) = l_i(0) + lane·dl_i.
+    let dl = steps.map(|s| s as f32 * tri.inv_area);
+    let mut kept = 0;
+    for py in rect.rows[0]..=rect.rows[1] {
         let sy = py as i64 * ONE + HALF;
-        let mut w = [e0.eval(sx, sy), e1.eval(sx, sy), e2.eval(sx, sy)];
-        let row = ((py - oy) * TILE as i32) as usize;
-        for px in px0..=px1 {
-            let covered = FULL || (w[0] >= e0.bias && w[1] >= e1.bias && w[2] >= e2.bias);
-            if covered {
-                let idx = row + (px - ox) as usize;
-                let l = [
-                    w[0] as f32 * tri.inv_area,
-                    w[1] as f32 * tri.inv_area,
-                    w[2] as f32 * tri.inv_area,
-                ];
-                let z = l[0] * tri.z[0] + l[1] * tri.z[1] + l[2] * tri.z[2];
-                if !state.depth_test || z < tile.depth[idx] {
-                    if state.depth_write {
-                        tile.depth[idx] = z;
-                    }
-                    // Perspective-correct weights: interpolate attribute/w and 1/w linearly
-                    // in screen space, then divide (Heckbert & Moreton 1991).
-                    let q = [
-                        l[0] * tri.inv_w[0],
-                        l[1] * tri.inv_w[1],
-                        l[2] * tri.inv_w[2],
-                    ];
-                    let s = 1.0 / (q[0] + q[1] + q[2]);
-                    let var = S::Varyings::weighted(
-                        [&tri.var[0], &tri.var[1], &tri.var[2]],
-                        [q[0] * s, q[1] * s, q[2] * s],
-                    );
-                    let c = shader.fragment(&var, &tri.face);
-                    match state.blend {
-                        Blend::Replace => tile.color[idx] = c,
-                        Blend::Add => tile.color[idx] += c,
-                    }
-                    shaded += 1;
-                }
+        let base = tri.edges.map(|e| e.eval(sx, sy));
+        let mut cover = rect.lanes;
+        if !FULL {
+            let mut m = 0u8;
+            for lane in 0..LANES {
+                let k = lane as i64;
+                // Covered when every E_i ≥ bias_i, i.e. no E_i − bias_i is negative.
+                let e = (base[0] + steps[0] * k - bias[0])
+                    | (base[1] + steps[1] * k - bias[1])
+                    | (base[2] + steps[2] * k - bias[2]);
+                m |= ((e >= 0) as u8) << lane;
             }
-            w[0] += e0.a * ONE;
-            w[1] += e1.a * ONE;
-            w[2] += e2.a * ONE;
+            cover &= m;
+            if cover == 0 {
+                continue;
+            }
+        }
+        let l0 = base.map(|b| b as f32 * tri.inv_area);
+        let mut l = [[0f32; LANES]; 3];
+        let mut z = [0f32; LANES];
+        for lane in 0..LANES {
+            let k = lane as f32;
+            for i in 0..3 {
+                l[i][lane] = l0[i] + dl[i] * k;
+            }
+            z[lane] = l[0][lane] * tri.z[0] + l[1][lane] * tri.z[1] + l[2][lane] * tri.z[2];
+        }
+        let row = ((py - oy) * TILE as i32) as usize;
+        let col = (rect.bx - ox) as usize;
+        let idx = row + col;
+        let depth: &mut [f32; LANES] = (&mut tile.depth[idx..idx + LANES]).try_into().unwrap();
+        let mut pass = cover;
+        if state.depth_test {
+            let mut m = 0u8;
+            for lane in 0..LANES {
+                m |= ((z[lane] < depth[lane]) as u8) << lane;
+            }
+            pass &= m;
+        }
+        if pass == 0 {
+            continue;
+        }
+        if DEFER {
+            store::<S>(tri, scratch, depth, state.depth_write, &l, &z, pass, idx);
+            scratch.pending[(py - oy) as usize] |= (pass as u64) << col;
+        } else {
+            let mut bits = pass;
+            while bits != 0 {
+                let lane = bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                if state.depth_write {
+                    depth[lane] = z[lane];
+                }
+                let q = [
+                    l[0][lane] * tri.inv_w[0],
+                    l[1][lane] * tri.inv_w[1],
+                    l[2][lane] * tri.inv_w[2],
+                ];
+                let s = 1.0 / (q[0] + q[1] + q[2]);
+                let var = S::Varyings::weighted(
+                    [&tri.var[0], &tri.var[1], &tri.var[2]],
+                    [q[0] * s, q[1] * s, q[2] * s],
+                );
+                tile.color[idx + lane] += shader.fragment(&var, &tri.face);
+            }
+        }
+        kept += pass.count_ones() as u64;
+    }
+    kept
+}
+
+/// Keeps the fragments of one block row that passed the depth test (`pass`): their depth and
+/// their perspective-correct varyings, all [`LANES`] at once, component by component.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn store<S: Shader>(
+    tri: &Triangle<S::Varyings, S::Face>,
+    scratch: &mut TileScratch<S::Varyings, S::Face>,
+    depth: &mut [f32; LANES],
+    depth_write: bool,
+    l: &[[f32; LANES]; 3],
+    z: &[f32; LANES],
+    pass: u8,
+    idx: usize,
+) {
+    let keep: [bool; LANES] = std::array::from_fn(|lane| pass >> lane & 1 != 0);
+    if depth_write {
+        for lane in 0..LANES {
+            depth[lane] = if keep[lane] { z[lane] } else { depth[lane] };
+        }
+    }
+    // Perspective-correct weights: interpolate attribute/w and 1/w linearly in screen space,
+    // then divide (Heckbert & Moreton 1991): w_k = (l_k/w_k) / Σ_j (l_j/w_j).
+    let mut w = [[0f32; LANES]; 3];
+    for lane in 0..LANES {
+        let q = [
+            l[0][lane] * tri.inv_w[0],
+            l[1][lane] * tri.inv_w[1],
+            l[2][lane] * tri.inv_w[2],
+        ];
+        let s = 1.0 / (q[0] + q[1] + q[2]);
+        for k in 0..3 {
+            w[k][lane] = q[k] * s;
+        }
+    }
+    let n = S::Varyings::COMPONENTS;
+    let group = idx / LANES;
+    let out = &mut scratch.soa[group * n..group * n + n];
+    for (c, dst) in out.iter_mut().enumerate() {
+        let v = [
+            tri.var[0].component(c),
+            tri.var[1].component(c),
+            tri.var[2].component(c),
+        ];
+        for lane in 0..LANES {
+            let x = v[0] * w[0][lane] + v[1] * w[1][lane] + v[2] * w[2][lane];
+            dst[lane] = if keep[lane] { x } else { dst[lane] };
+        }
+    }
+    if std::mem::size_of::<S::Face>() != 0 {
+        let mut bits = pass;
+        while bits != 0 {
+            let lane = bits.trailing_zeros() as usize;
+            bits &= bits - 1;
+            scratch.faces[idx + lane] = tri.face;
+        }
+    }
+}
+
+/// Shades every pixel of the tile that holds a fragment from [`rasterize`] and clears the
+/// pending set; returns the number of pixels shaded.
+#[inline]
+pub fn resolve<S: Shader>(
+    shader: &S,
+    tile: &mut TileTarget<'_>,
+    scratch: &mut TileScratch<S::Varyings, S::Face>,
+) -> u64 {
+    let mut shaded = 0;
+    for (y, pending) in scratch.pending.iter_mut().enumerate() {
+        let bits = std::mem::take(pending);
+        if bits == 0 {
+            continue;
+        }
+        for g in 0..(TILE as usize / LANES) {
+            let mask = (bits >> (g * LANES)) as u8;
+            if mask == 0 {
+                continue;
+            }
+            let idx = y * TILE as usize + g * LANES;
+            let n = S::Varyings::COMPONENTS;
+            let g = idx / LANES;
+            let vars = Lanes::new(&scratch.soa[g * n..g * n + n]);
+            let faces: &[S::Face; LANES] = scratch.faces[idx..idx + LANES].try_into().unwrap();
+            let mut out = [Vec3::ZERO; LANES];
+            shader.fragments(vars, faces, mask, &mut out);
+            let color = &mut tile.color[idx..idx + LANES];
+            let mut m = mask;
+            while m != 0 {
+                let lane = m.trailing_zeros() as usize;
+                m &= m - 1;
+                color[lane] = out[lane];
+            }
+            shaded += mask.count_ones() as u64;
         }
     }
     shaded

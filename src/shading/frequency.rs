@@ -6,7 +6,8 @@
 use glam::{Mat4, Vec3, Vec4};
 use serde::Deserialize;
 
-use super::Shader;
+use super::batch::BatchPlan;
+use super::{Lanes, Shader, LANES};
 use crate::brdf::Material;
 use crate::illumination::shade;
 use crate::light::Lighting;
@@ -90,8 +91,25 @@ impl SurfaceInputs<'_> {
 pub struct FlatShader<'a>(pub SurfaceInputs<'a>);
 /// Illumination once per vertex, colours interpolated.
 pub struct GouraudShader<'a>(pub SurfaceInputs<'a>);
-/// Illumination once per fragment.
-pub struct PhongShader<'a>(pub SurfaceInputs<'a>);
+/// Illumination once per fragment; [`LANES`] fragments at a time through a
+/// [`BatchPlan`] when the material and lights allow it.
+pub struct PhongShader<'a> {
+    inputs: SurfaceInputs<'a>,
+    plan: Option<BatchPlan>,
+}
+
+impl<'a> PhongShader<'a> {
+    /// A per-fragment shader over `inputs`.
+    pub fn new(inputs: SurfaceInputs<'a>) -> Self {
+        let plan = BatchPlan::new(inputs.material, inputs.lighting, inputs.camera);
+        PhongShader { inputs, plan }
+    }
+
+    /// Whether fragments are shaded in batches (see [`BatchPlan`]) rather than one by one.
+    pub fn is_batched(&self) -> bool {
+        self.plan.is_some()
+    }
+}
 
 impl Shader for FlatShader<'_> {
     type Varyings = ();
@@ -145,9 +163,9 @@ impl Shader for PhongShader<'_> {
 
     #[inline(always)]
     fn vertex(&self, i: u32) -> (Vec4, (Vec3, Vec3)) {
-        let p = self.0.positions[i as usize];
-        let n = self.0.normals[i as usize];
-        (self.0.clip(i), (p, n))
+        let p = self.inputs.positions[i as usize];
+        let n = self.inputs.normals[i as usize];
+        (self.inputs.clip(i), (p, n))
     }
 
     #[inline(always)]
@@ -156,6 +174,35 @@ impl Shader for PhongShader<'_> {
     #[inline(always)]
     fn fragment(&self, (p, n): &(Vec3, Vec3), _: &()) -> Vec3 {
         // Interpolated normals are shorter than 1 between vertices: `shade` renormalises.
-        self.0.illuminate(*p, *n)
+        self.inputs.illuminate(*p, *n)
+    }
+
+    #[inline(always)]
+    fn fragments(
+        &self,
+        v: Lanes<'_, (Vec3, Vec3)>,
+        _: &[(); LANES],
+        mask: u8,
+        out: &mut [Vec3; LANES],
+    ) {
+        match &self.plan {
+            Some(plan) => plan.shade(
+                self.inputs.material,
+                self.inputs.lighting,
+                self.inputs.camera,
+                [v.component(0), v.component(1), v.component(2)],
+                [v.component(3), v.component(4), v.component(5)],
+                mask,
+                out,
+            ),
+            None => {
+                for (i, o) in out.iter_mut().enumerate() {
+                    if mask >> i & 1 != 0 {
+                        let (p, n) = v.get(i);
+                        *o = self.inputs.illuminate(p, n);
+                    }
+                }
+            }
+        }
     }
 }

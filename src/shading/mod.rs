@@ -3,21 +3,28 @@
 //! [`crate::illumination::shade`].
 
 mod auto;
+mod batch;
 mod frequency;
 mod varyings;
 
 pub use auto::{prefers_fragments, AutoShader, DEFAULT_BUDGET};
+pub use batch::BatchPlan;
 pub use frequency::{FlatShader, Frequency, GouraudShader, PhongShader, SurfaceInputs};
-pub use varyings::Varyings;
+pub use varyings::{Lanes, Varyings, MAX_COMPONENTS};
 
 use glam::{Vec3, Vec4};
+
+/// Fragments per [`Shader::fragments`] call: one row of an 8×8 raster block.
+pub const LANES: usize = 8;
 
 /// A programmable vertex + fragment stage, in the spirit of euc's `Pipeline`.
 ///
 /// The rasterizer calls [`Shader::vertex`] once per vertex index, [`Shader::face`] once per
 /// triangle that survives trivial rejection (its value is constant over the face — the flat
-/// "provoking" value), and [`Shader::fragment`] once per fragment that passes the early
-/// depth test, with the varyings interpolated perspective-correctly.
+/// "provoking" value), and, once the tile's depth is resolved, [`Shader::fragments`] for each
+/// run of [`LANES`] neighbouring pixels that kept a fragment, with the varyings interpolated
+/// perspective-correctly. Its default calls [`Shader::fragment`] lane by lane; a shader with
+/// a vectorised path overrides it.
 pub trait Shader: Sync {
     /// Values interpolated across triangles.
     type Varyings: Varyings;
@@ -30,4 +37,21 @@ pub trait Shader: Sync {
     fn face(&self, indices: [u32; 3]) -> Self::Face;
     /// Linear RGB colour of a fragment.
     fn fragment(&self, varyings: &Self::Varyings, face: &Self::Face) -> Vec3;
+
+    /// Colours of [`LANES`] neighbouring fragments: lane `i` must be written when bit `i` of
+    /// `mask` is set; the other lanes hold stale (but valid) inputs and may be written or not.
+    #[inline(always)]
+    fn fragments(
+        &self,
+        varyings: Lanes<'_, Self::Varyings>,
+        faces: &[Self::Face; LANES],
+        mask: u8,
+        out: &mut [Vec3; LANES],
+    ) {
+        for i in 0..LANES {
+            if mask >> i & 1 != 0 {
+                out[i] = self.fragment(&varyings.get(i), &faces[i]);
+            }
+        }
+    }
 }

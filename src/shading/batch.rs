@@ -1,0 +1,476 @@
+//! The shading equation (Foley eq. 16.14, [`crate::illumination::shade`]) for [`LANES`]
+//! fragments at once, for the cases that cover most scenes: Lambert, Phong or Blinn–Phong
+//! materials (one- or two-sided) under directional and point lights. Every step is written
+//! lane-parallel and branch-free so the compiler turns it into SIMD; the arithmetic is the
+//! scalar path's, in the same order, so the two agree to rounding (tested below). Anything
+//! else — Cook–Torrance, spot and area lights, unlit materials — has no plan and is shaded
+//! lane by lane with the scalar function; so is any lane whose view vector is degenerate.
+
+use std::f32::consts::PI;
+
+use glam::Vec3;
+
+use super::LANES;
+use crate::brdf::{Material, Reflection};
+use crate::illumination::{shade, unit_or_zero};
+use crate::light::{Attenuation, Light, Lighting, MIN_DISTANCE};
+use crate::scene::{Camera, Projection};
+
+type L = [f32; LANES];
+type F8 = wide::f32x8;
+
+/// Specular lobe of the plan.
+#[derive(Clone, Copy, Debug)]
+enum Lobe {
+    /// No specular term (Lambert, or ks = 0).
+    None,
+    /// `(R·V)^n` (eq. 16.14).
+    Phong,
+    /// `(N·H)^n`.
+    Blinn,
+}
+
+/// The exponent `n`, applied by squaring when it is a small whole number (the usual case)
+/// or by `powf` otherwise.
+#[derive(Clone, Copy, Debug)]
+enum Exponent {
+    Whole(u32),
+    Real(f32),
+}
+
+#[derive(Clone, Copy, Debug)]
+enum BatchLight {
+    /// Unit `L` and intensity.
+    Directional { l: Vec3, intensity: Vec3 },
+    /// Position, intensity, attenuation.
+    Point {
+        position: Vec3,
+        intensity: Vec3,
+        attenuation: Attenuation,
+    },
+}
+
+/// A material × lighting × camera combination compiled for batch shading.
+#[derive(Clone, Debug)]
+pub struct BatchPlan {
+    ambient: Vec3,
+    kd: Vec3,
+    ks: Vec3,
+    lobe: Lobe,
+    exponent: Exponent,
+    /// Energy normalisation factor of the lobe (1 when off).
+    norm: f32,
+    two_sided: bool,
+    lights: Vec<BatchLight>,
+    /// `Some(v)`: orthographic camera, one view vector for every fragment.
+    ortho_v: Option<Vec3>,
+    eye: Vec3,
+}
+
+impl BatchPlan {
+    /// The plan for this material, lighting and camera, or `None` when the combination is
+    /// one the batch path does not cover.
+    pub fn new(material: &Material, lighting: &Lighting, camera: &Camera) -> Option<Self> {
+        let (lobe, e, normalized) = match material.model {
+            Reflection::Lambert => (Lobe::None, 0.0, false),
+            Reflection::Phong { n, normalized } => (Lobe::Phong, n, normalized),
+            Reflection::BlinnPhong { n, normalized } => (Lobe::Blinn, n, normalized),
+            Reflection::Unlit | Reflection::CookTorrance(_) => return None,
+        };
+        let lobe = if material.ks == Vec3::ZERO {
+            Lobe::None
+        } else {
+            lobe
+        };
+        let norm = match (lobe, normalized) {
+            (Lobe::Phong, true) => (e + 2.0) / (2.0 * PI),
+            (Lobe::Blinn, true) => (e + 8.0) / (8.0 * PI),
+            _ => 1.0,
+        };
+        let exponent = if e == e.round() && (0.0..=4096.0).contains(&e) {
+            Exponent::Whole(e as u32)
+        } else {
+            Exponent::Real(e.max(0.0))
+        };
+        let mut lights = Vec::with_capacity(lighting.lights.len());
+        for light in &lighting.lights {
+            match light {
+                Light::Directional(d) => {
+                    let l = unit_or_zero(-d.direction);
+                    if l != Vec3::ZERO {
+                        lights.push(BatchLight::Directional {
+                            l,
+                            intensity: d.intensity,
+                        });
+                    }
+                }
+                Light::Point(p) => lights.push(BatchLight::Point {
+                    position: p.position,
+                    intensity: p.intensity,
+                    attenuation: p.attenuation,
+                }),
+                Light::Spot(_) | Light::Area(_) => return None,
+            }
+        }
+        let ortho_v = match camera.projection {
+            Projection::Orthographic { .. } => Some(unit_or_zero(camera.view_dir(Vec3::ZERO))),
+            Projection::Perspective { .. } => None,
+        };
+        Some(BatchPlan {
+            ambient: lighting.ambient * material.ka,
+            kd: material.kd,
+            ks: material.ks,
+            lobe,
+            exponent,
+            norm,
+            two_sided: material.two_sided,
+            lights,
+            ortho_v,
+            eye: camera.eye,
+        })
+    }
+
+    /// Shades lanes `mask` of positions `p` and normals `n` (component arrays, normals not
+    /// necessarily unit) into `out`; equal to [`shade`] per lane up to rounding.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub fn shade(
+        &self,
+        material: &Material,
+        lighting: &Lighting,
+        camera: &Camera,
+        p: [&L; 3],
+        n: [&L; 3],
+        mask: u8,
+        out: &mut [Vec3; LANES],
+    ) {
+        let zero = F8::ZERO;
+        let one = F8::ONE;
+        let p = p.map(|c| F8::new(*c));
+        let n = n.map(|c| F8::new(*c));
+        // N normalised as glam's `try_normalize` does; invalid lanes get the ambient term only.
+        let rcp = one / dot(n, n).sqrt();
+        let n_ok = rcp.is_finite() & rcp.simd_gt(zero);
+        let r = n_ok.select(rcp, zero);
+        let nn = n.map(|c| c * r);
+        // V toward the eye, normalised as `Camera::view_dir` + `unit_or_zero` do; a lane where
+        // that takes a rare branch (|V| under- or overflows, or is not unit after one
+        // normalisation) goes to the scalar path.
+        let (v, odd) = match self.ortho_v {
+            Some(ov) => (
+                [F8::splat(ov.x), F8::splat(ov.y), F8::splat(ov.z)],
+                if ov == Vec3::ZERO { 0xFF } else { 0 },
+            ),
+            None => {
+                let d = [
+                    F8::splat(self.eye.x) - p[0],
+                    F8::splat(self.eye.y) - p[1],
+                    F8::splat(self.eye.z) - p[2],
+                ];
+                let rcp = one / dot(d, d).sqrt();
+                let ok = rcp.is_finite() & rcp.simd_gt(zero);
+                let v = d.map(|c| c * rcp);
+                let unit = (dot(v, v) - one).abs().simd_le(F8::splat(1e-6));
+                (v, !(ok & unit).to_bitmask() as u8)
+            }
+        };
+        // Σ starts from the ambient term Ia·ka, as in the scalar path.
+        let mut acc = [
+            F8::splat(self.ambient.x),
+            F8::splat(self.ambient.y),
+            F8::splat(self.ambient.z),
+        ];
+        let phong = matches!(self.lobe, Lobe::Phong);
+        let has_spec = !matches!(self.lobe, Lobe::None);
+        for light in &self.lights {
+            let (l, f, intensity) = match *light {
+                BatchLight::Directional { l, intensity } => (
+                    [F8::splat(l.x), F8::splat(l.y), F8::splat(l.z)],
+                    one,
+                    intensity,
+                ),
+                BatchLight::Point {
+                    position,
+                    intensity,
+                    attenuation,
+                } => {
+                    // `light::toward`: L = (P_light − p)/d, none when d is 0 or not finite.
+                    let to = [
+                        F8::splat(position.x) - p[0],
+                        F8::splat(position.y) - p[1],
+                        F8::splat(position.z) - p[2],
+                    ];
+                    let d = dot(to, to).sqrt();
+                    let l = to.map(|c| c / d);
+                    let ok = d.simd_gt(zero)
+                        & d.is_finite()
+                        & l[0].is_finite()
+                        & l[1].is_finite()
+                        & l[2].is_finite();
+                    let f = ok.select(attenuation_factor(attenuation, d), zero);
+                    (l.map(|c| ok.select(c, zero)), f, intensity)
+                }
+            };
+            let cos0 = dot(nn, l);
+            // Two-sided: abs(N·L), with N flipped for the lobe too.
+            let flip = if self.two_sided {
+                cos0.simd_lt(zero)
+            } else {
+                zero.simd_lt(zero)
+            };
+            let cos = flip.select(-cos0, cos0);
+            let lit = cos.simd_gt(zero); // false for NaN too
+            let nx = nn.map(|c| flip.select(-c, c));
+            let mut spec = if !has_spec {
+                zero
+            } else if phong {
+                // R = 2(N·L)N − L (eq. 16.12), then R·V.
+                let k = F8::splat(2.0) * cos;
+                let r = [k * nx[0] - l[0], k * nx[1] - l[1], k * nx[2] - l[2]];
+                dot(r, v)
+            } else {
+                // H = (L + V)/|L + V|, then N·H.
+                let h = [l[0] + v[0], l[1] + v[1], l[2] + v[2]];
+                let rcp = one / dot(h, h).sqrt();
+                let ok = rcp.is_finite() & rcp.simd_gt(zero);
+                ok.select(dot(nx, h.map(|c| c * rcp)), zero)
+            };
+            let diffuse = cos.min(one);
+            if has_spec {
+                // pow_clamped: 0^e = 0 for e > 0 without a power, x^e otherwise.
+                let x = spec.clamp(zero, one);
+                spec = match self.exponent {
+                    Exponent::Whole(e) => {
+                        // Exponentiation by squaring, bit by bit of e, all lanes together.
+                        let (mut y, mut b, mut k) = (one, x, e);
+                        while k > 0 {
+                            if k & 1 == 1 {
+                                y *= b;
+                            }
+                            b *= b;
+                            k >>= 1;
+                        }
+                        if e > 0 {
+                            x.simd_le(zero).select(zero, y)
+                        } else {
+                            y
+                        }
+                    }
+                    Exponent::Real(e) => {
+                        let mut a = x.to_array();
+                        for s in a.iter_mut() {
+                            let y = if *s <= 0.0 && e > 0.0 { 0.0 } else { s.powf(e) };
+                            *s = if y.is_finite() { y } else { 0.0 };
+                        }
+                        F8::new(a)
+                    }
+                } * F8::splat(self.norm);
+            }
+            for c in 0..3 {
+                // Ip·f_att·(kd·(N·L) + ks·lobe), eq. 16.14.
+                let t = (F8::splat(intensity[c]) * f)
+                    * (F8::splat(self.kd[c]) * diffuse + F8::splat(self.ks[c]) * spec);
+                acc[c] += lit.select(t, zero);
+            }
+        }
+        let acc = acc.map(|c| c.to_array());
+        let n_ok = n_ok.to_bitmask() as u8;
+        for (i, o) in out.iter_mut().enumerate() {
+            if mask >> i & 1 == 0 {
+                continue;
+            }
+            if odd >> i & 1 != 0 {
+                let pi = Vec3::new(p[0].to_array()[i], p[1].to_array()[i], p[2].to_array()[i]);
+                let ni = Vec3::new(n[0].to_array()[i], n[1].to_array()[i], n[2].to_array()[i]);
+                *o = shade(material, lighting, pi, ni, camera.view_dir(pi));
+                continue;
+            }
+            let c = if n_ok >> i & 1 != 0 {
+                Vec3::new(acc[0][i], acc[1][i], acc[2][i])
+            } else {
+                self.ambient
+            };
+            *o = crate::illumination::sanitize(c);
+        }
+    }
+}
+
+/// `a·b` lane by lane, summed in glam's order.
+#[inline(always)]
+fn dot(a: [F8; 3], b: [F8; 3]) -> F8 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// [`Attenuation::factor`], lane by lane.
+#[inline(always)]
+fn attenuation_factor(a: Attenuation, d: F8) -> F8 {
+    match a {
+        Attenuation::None => F8::ONE,
+        Attenuation::Polynomial { c1, c2, c3 } => {
+            let denom = F8::splat(c1) + F8::splat(c2) * d + F8::splat(c3) * d * d;
+            let near = denom.simd_ge(F8::ZERO).select(F8::ONE, F8::ZERO);
+            denom.simd_gt(F8::ONE).select(F8::ONE / denom, near)
+        }
+        Attenuation::InverseSquare => {
+            let d = d.max(F8::splat(MIN_DISTANCE));
+            F8::ONE / (d * d)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::brdf::Material;
+    use crate::light::{DirectionalLight, PointLight};
+
+    /// A small deterministic generator (xorshift), so the test needs no extra crate.
+    struct Rng(u64);
+    impl Rng {
+        fn f(&mut self) -> f32 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            (self.0 >> 40) as f32 / (1u64 << 24) as f32
+        }
+        fn v(&mut self, s: f32) -> Vec3 {
+            Vec3::new(self.f() - 0.5, self.f() - 0.5, self.f() - 0.5) * s
+        }
+    }
+
+    /// The batch path equals the scalar `shade` at every lane, for every model it covers,
+    /// one- and two-sided, directional and point lights with each attenuation, both
+    /// projections, whole and fractional exponents, and degenerate normals.
+    #[test]
+    fn batch_matches_scalar_shade() {
+        let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
+        let models = [
+            Reflection::Lambert,
+            Reflection::Phong {
+                n: 32.0,
+                normalized: false,
+            },
+            Reflection::Phong {
+                n: 7.5,
+                normalized: true,
+            },
+            Reflection::Phong {
+                n: 0.0,
+                normalized: false,
+            },
+            Reflection::BlinnPhong {
+                n: 64.0,
+                normalized: false,
+            },
+            Reflection::BlinnPhong {
+                n: 3.3,
+                normalized: true,
+            },
+        ];
+        let attenuations = [
+            Attenuation::None,
+            Attenuation::InverseSquare,
+            Attenuation::Polynomial {
+                c1: 1.0,
+                c2: 0.1,
+                c3: 0.02,
+            },
+        ];
+        let mut checked = 0;
+        for (mi, model) in models.iter().enumerate() {
+            for two_sided in [false, true] {
+                for (ai, att) in attenuations.iter().enumerate() {
+                    for ortho in [false, true] {
+                        let material = Material {
+                            ka: Vec3::new(0.1, 0.2, 0.3),
+                            kd: Vec3::new(0.7, 0.5, 0.2),
+                            ks: Vec3::new(0.5, 0.4, 0.6),
+                            model: *model,
+                            two_sided,
+                        };
+                        let lighting = Lighting {
+                            ambient: Vec3::new(1.0, 0.9, 0.8),
+                            lights: vec![
+                                Light::Directional(DirectionalLight {
+                                    direction: Vec3::new(1.0, -1.0, -1.0),
+                                    intensity: Vec3::new(1.0, 0.8, 0.6),
+                                }),
+                                Light::Point(PointLight {
+                                    position: Vec3::new(2.0, 3.0, 4.0),
+                                    intensity: Vec3::new(3.0, 2.0, 1.0),
+                                    attenuation: *att,
+                                }),
+                            ],
+                        };
+                        let mut camera = Camera::perspective(
+                            Vec3::new(0.5, 1.0, 6.0),
+                            Vec3::ZERO,
+                            45.0,
+                            0.1,
+                            100.0,
+                        );
+                        if ortho {
+                            camera.projection = Projection::Orthographic {
+                                left: -2.0,
+                                right: 2.0,
+                                bottom: -2.0,
+                                top: 2.0,
+                                near: 0.1,
+                                far: 100.0,
+                            };
+                        }
+                        let plan = BatchPlan::new(&material, &lighting, &camera).unwrap();
+                        for round in 0..64 {
+                            let p: [Vec3; LANES] = std::array::from_fn(|_| rng.v(4.0));
+                            let mut n: [Vec3; LANES] = std::array::from_fn(|_| rng.v(2.0));
+                            if round % 8 == (mi + ai) % 8 {
+                                n[3] = Vec3::ZERO; // ambient only
+                                n[5] = Vec3::splat(f32::NAN);
+                            }
+                            let pc: [L; 3] =
+                                std::array::from_fn(|c| std::array::from_fn(|i| p[i][c]));
+                            let nc: [L; 3] =
+                                std::array::from_fn(|c| std::array::from_fn(|i| n[i][c]));
+                            let mut out = [Vec3::splat(-1.0); LANES];
+                            plan.shade(
+                                &material,
+                                &lighting,
+                                &camera,
+                                [&pc[0], &pc[1], &pc[2]],
+                                [&nc[0], &nc[1], &nc[2]],
+                                0b1011_1111,
+                                &mut out,
+                            );
+                            for i in 0..LANES {
+                                if i == 6 {
+                                    assert_eq!(out[i], Vec3::splat(-1.0), "masked lane written");
+                                    continue;
+                                }
+                                let want =
+                                    shade(&material, &lighting, p[i], n[i], camera.view_dir(p[i]));
+                                let err = (out[i] - want).abs().max_element();
+                                assert!(
+                                    err <= 2e-6 * want.max_element().max(1.0),
+                                    "{model:?} two_sided={two_sided} {att:?} ortho={ortho}: \
+                                     lane {i} batch {:?} scalar {want:?}",
+                                    out[i]
+                                );
+                                checked += 1;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        assert_eq!(checked, 6 * 2 * 3 * 2 * 64 * 7);
+    }
+
+    #[test]
+    fn unsupported_models_and_lights_have_no_plan() {
+        let camera = Camera::perspective(Vec3::Z * 5.0, Vec3::ZERO, 45.0, 0.1, 100.0);
+        let mut material = Material::default();
+        let lighting = Lighting::default();
+        material.model = Reflection::Unlit;
+        assert!(BatchPlan::new(&material, &lighting, &camera).is_none());
+    }
+}
