@@ -1,12 +1,13 @@
 //! Per-stage cost of one frame of the Stanford bunny at 1920×1080 with per-fragment shading,
-//! on one thread: vertex stage, clip + setup, binning, raster + shade. Each stage runs on the
+//! on one thread: vertex stage (shading + projection), setup, binning, raster + shade (the
+//! pipeline fuses setup and binning; they are timed apart here). Each stage runs on the
 //! previous stage's output, prepared outside the timed loop, so a change shows where it helped.
 
 use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use illume::pipeline::bin::{bin, Bins};
-use illume::pipeline::setup::{setup, CullMode, Setup};
+use illume::pipeline::setup::{setup_projected, CullMode, Setup};
 use illume::pipeline::{raster, vertex, Framebuffer, RasterState, TileTarget, TILE};
 use illume::shading::{PhongShader, SurfaceInputs};
 use illume::Scene;
@@ -33,17 +34,17 @@ fn stages(c: &mut Criterion) {
     let mut g = c.benchmark_group("bunny_1080p_phong_1_thread");
     g.sample_size(20);
 
+    let mut verts = vertex::Vertices::default();
     g.bench_function("vertex", |b| {
-        b.iter(|| pool.install(|| vertex::run(&shader, n)))
+        b.iter(|| pool.install(|| vertex::run(&shader, n, w, h, &mut verts)))
     });
-    let verts = pool.install(|| vertex::run(&shader, n));
     let set_up = || {
         let mut tris = Vec::new();
         for t in &mesh.indices {
-            let v = t.map(|i| verts[i as usize]);
-            if let Setup::Ready(tri) = setup(
-                v.map(|v| v.pos),
-                v.map(|v| v.var),
+            let v = t.map(|i| *verts.get(i).unwrap());
+            if let Setup::Ready(tri) = setup_projected(
+                v.map(|v| v.screen.proj),
+                || v.map(|v| v.var),
                 || (),
                 w,
                 h,

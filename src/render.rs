@@ -8,7 +8,7 @@ use serde::Serialize;
 use crate::brdf::{Material, ModelKind};
 use crate::error::Result;
 use crate::output::Image;
-use crate::pipeline::{draw, DrawStats, Framebuffer, Instant, RasterState};
+use crate::pipeline::{draw_with, DrawBuffers, DrawStats, Framebuffer, Instant, RasterState};
 use crate::scene::{Mesh, Scene};
 use crate::shading::{
     prefers_fragments, AutoShader, FlatShader, Frequency, GouraudShader, PhongShader, SurfaceInputs,
@@ -61,6 +61,7 @@ pub struct Renderer<'s> {
     frequencies: Vec<Frequency>,
     materials: Vec<Material>,
     fb: Framebuffer,
+    buffers: DrawBuffers,
     view_proj: Mat4,
     max_error: f32,
 }
@@ -103,6 +104,7 @@ impl<'s> Renderer<'s> {
             frequencies,
             materials,
             fb,
+            buffers: DrawBuffers::new(),
             view_proj,
             max_error: opts.max_error,
         })
@@ -137,17 +139,24 @@ impl<'s> Renderer<'s> {
             };
             let n = mesh.positions.len();
             let s = match freq {
-                Frequency::Flat => {
-                    draw(&mut self.fb, &FlatShader(inputs), n, &mesh.indices, &state)
-                }
-                Frequency::Gouraud => draw(
+                Frequency::Flat => draw_with(
+                    &mut self.buffers,
                     &mut self.fb,
-                    &GouraudShader(inputs),
+                    &FlatShader(inputs),
                     n,
                     &mesh.indices,
                     &state,
                 ),
-                Frequency::Phong => draw(
+                Frequency::Gouraud => draw_with(
+                    &mut self.buffers,
+                    &mut self.fb,
+                    &GouraudShader::new(inputs),
+                    n,
+                    &mesh.indices,
+                    &state,
+                ),
+                Frequency::Phong => draw_with(
+                    &mut self.buffers,
                     &mut self.fb,
                     &PhongShader::new(inputs),
                     n,
@@ -158,7 +167,8 @@ impl<'s> Renderer<'s> {
                     let (w, h) = (self.fb.width(), self.fb.height());
                     let tris = mesh.indices.len();
                     if prefers_fragments(&mesh.positions, tris, self.view_proj, w, h) {
-                        draw(
+                        draw_with(
+                            &mut self.buffers,
                             &mut self.fb,
                             &PhongShader::new(inputs),
                             n,
@@ -167,7 +177,14 @@ impl<'s> Renderer<'s> {
                         )
                     } else {
                         let shader = AutoShader::new(inputs, self.max_error, w, h);
-                        draw(&mut self.fb, &shader, n, &mesh.indices, &state)
+                        draw_with(
+                            &mut self.buffers,
+                            &mut self.fb,
+                            &shader,
+                            n,
+                            &mesh.indices,
+                            &state,
+                        )
                     }
                 }
             };

@@ -18,6 +18,14 @@ impl Bins {
             lists: (0..tiles).map(|_| Vec::new()).collect(),
         }
     }
+
+    /// Empties every list (keeping its memory) for `tiles` tiles.
+    pub fn reset(&mut self, tiles: usize) {
+        self.lists.resize_with(tiles, Vec::new);
+        for l in &mut self.lists {
+            l.clear();
+        }
+    }
 }
 
 /// Classification of a pixel rectangle against a triangle's three edges.

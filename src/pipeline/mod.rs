@@ -20,10 +20,12 @@ pub use framebuffer::{check_size, Framebuffer, MAX_DIMENSION, MAX_PIXELS, TILE};
 pub use raster::{Blend, RasterState, TileTarget};
 pub use setup::{CullMode, SUBPIXEL_BITS};
 
+use std::any::Any;
+
 use crate::shading::Shader;
-use clip::{clip_triangle, outcode, MAX_CLIPPED};
-use setup::{setup, Setup, Triangle};
-use vertex::ClipVertex;
+use clip::{clip_triangle, MAX_CLIPPED};
+use setup::{setup, setup_projected, Setup, Triangle};
+use vertex::{ClipVertex, NO_SCREEN};
 
 #[cfg(not(target_arch = "wasm32"))]
 pub use std::time::Instant;
@@ -47,9 +49,9 @@ pub struct DrawStats {
     pub pixels_shaded: u64,
     /// Vertex stage time.
     pub vertex_ms: f64,
-    /// Clip + triangle setup time.
+    /// Clip + triangle setup + binning time (each triangle is binned as it is set up).
     pub setup_ms: f64,
-    /// Binning time.
+    /// Binning time on its own: 0, binning is part of `setup_ms` (kept for the stats format).
     pub bin_ms: f64,
     /// Rasterization + shading time.
     pub raster_ms: f64,
@@ -73,16 +75,99 @@ impl DrawStats {
 /// One chunk's share of the front end.
 struct Chunk<V, F> {
     tris: Vec<Triangle<V, F>>,
+    /// Per-tile lists of indices into `tris`, filled as each triangle is set up (while it is
+    /// still in cache).
+    bins: bin::Bins,
     culled: u64,
     clipped: u64,
+}
+
+impl<V, F> Default for Chunk<V, F> {
+    fn default() -> Self {
+        Chunk {
+            tris: Vec::new(),
+            bins: bin::Bins::new(0),
+            culled: 0,
+            clipped: 0,
+        }
+    }
+}
+
+impl<V, F> Chunk<V, F> {
+    #[inline]
+    fn push(&mut self, tri: Triangle<V, F>, tiles_x: u32) {
+        bin::bin(&mut self.bins, self.tris.len() as u32, &tri, tiles_x);
+        self.tris.push(tri);
+    }
 }
 
 /// Triangles per front-end chunk at most; there are also at least 4 chunks per thread.
 const MAX_CHUNK: usize = 16384;
 
+/// Memory a draw needs between its stages (transformed vertices, set-up triangles, tile
+/// bins), kept from one draw to the next so that repeated frames do not allocate, and
+/// page-fault in, tens of megabytes each time. One set per shader type.
+#[derive(Default)]
+pub struct DrawBuffers {
+    slots: Vec<Box<dyn Any + Send>>,
+}
+
+/// The buffers of one shader type.
+struct Stages<V, F> {
+    verts: vertex::Vertices<V>,
+    front: Vec<Chunk<V, F>>,
+}
+
+impl<V, F> Default for Stages<V, F> {
+    fn default() -> Self {
+        Stages {
+            verts: vertex::Vertices::default(),
+            front: Vec::new(),
+        }
+    }
+}
+
+impl DrawBuffers {
+    /// No buffers yet; they grow on first use.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    fn stages<V: Send + 'static, F: Send + 'static>(&mut self) -> &mut Stages<V, F> {
+        let i = match self.slots.iter().position(|b| b.is::<Stages<V, F>>()) {
+            Some(i) => i,
+            None => {
+                self.slots.push(Box::new(Stages::<V, F>::default()));
+                self.slots.len() - 1
+            }
+        };
+        self.slots[i].downcast_mut().expect("slot holds this type")
+    }
+}
+
 /// Draws indexed triangles with `shader` into `fb`. Triangles with a vertex index at or
-/// beyond `vertex_count` count as culled.
+/// beyond `vertex_count` count as culled. Allocates its stage buffers afresh; use
+/// [`draw_with`] to keep them across draws.
 pub fn draw<S: Shader>(
+    fb: &mut Framebuffer,
+    shader: &S,
+    vertex_count: usize,
+    indices: &[[u32; 3]],
+    state: &RasterState,
+) -> DrawStats {
+    draw_with(
+        &mut DrawBuffers::new(),
+        fb,
+        shader,
+        vertex_count,
+        indices,
+        state,
+    )
+}
+
+/// [`draw`] reusing `buffers` for the intermediate data.
+pub fn draw_with<S: Shader>(
+    buffers: &mut DrawBuffers,
     fb: &mut Framebuffer,
     shader: &S,
     vertex_count: usize,
@@ -99,31 +184,32 @@ pub fn draw<S: Shader>(
     }
     let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
     let t0 = Instant::now();
-    let verts = vertex::run(shader, vertex_count);
+    let Stages { verts, front } = buffers.stages::<S::Varyings, S::Face>();
+    let (width, height, tiles_x) = (fb.width(), fb.height(), fb.tiles_x());
+    vertex::run(shader, vertex_count, width, height, verts);
     let t1 = Instant::now();
 
-    let (width, height, tiles_x) = (fb.width(), fb.height(), fb.tiles_x());
     let tiles = (fb.tiles_x() * fb.tiles_y()) as usize;
     let per = indices
         .len()
         .div_ceil(4 * par::threads())
         .clamp(1, MAX_CHUNK);
     let chunks = indices.len().div_ceil(per);
-    let front: Vec<Chunk<S::Varyings, S::Face>> = par::map(chunks, |c| {
+    front.resize_with(chunks, Chunk::default);
+    par::for_each_mut(&mut front[..chunks], |c, ch| {
         let range = c * per..((c + 1) * per).min(indices.len());
-        front_end(shader, &verts, &indices[range], width, height, state.cull)
+        ch.bins.reset(tiles);
+        let target = Target {
+            width,
+            height,
+            tiles_x,
+            cull: state.cull,
+        };
+        front_end(shader, verts, &indices[range], target, ch)
     });
-    drop(verts);
+    let front = &front[..chunks];
     let t2 = Instant::now();
-    let bins: Vec<bin::Bins> = par::map(front.len(), |c| {
-        let mut b = bin::Bins::new(tiles);
-        for (k, tri) in front[c].tris.iter().enumerate() {
-            bin::bin(&mut b, k as u32, tri, tiles_x);
-        }
-        b
-    });
-    let t3 = Instant::now();
-    for ch in &front {
+    for ch in front {
         stats.culled += ch.culled;
         stats.clipped += ch.clipped;
     }
@@ -137,7 +223,7 @@ pub fn draw<S: Shader>(
         framebuffer::TILE_PIXELS,
         raster::TileScratch::default,
         |scratch, i, color, depth| {
-            if bins.iter().all(|b| b.lists[i].is_empty()) {
+            if front.iter().all(|ch| ch.bins.lists[i].is_empty()) {
                 return (0, 0, false);
             }
             if cleared[i] {
@@ -149,8 +235,8 @@ pub fn draw<S: Shader>(
                 origin: [(i as i32 % tiles_x) * t, (i as i32 / tiles_x) * t],
             };
             let mut kept = 0;
-            for (ch, b) in front.iter().zip(&bins) {
-                for &k in &b.lists[i] {
+            for ch in front {
+                for &k in &ch.bins.lists[i] {
                     let tri = &ch.tris[k as usize];
                     kept += raster::rasterize(shader, tri, &mut target, state, scratch);
                 }
@@ -171,55 +257,80 @@ pub fn draw<S: Shader>(
     let t4 = Instant::now();
     stats.vertex_ms = ms(t0, t1);
     stats.setup_ms = ms(t1, t2);
-    stats.bin_ms = ms(t2, t3);
-    stats.raster_ms = ms(t3, t4);
+    stats.raster_ms = ms(t2, t4);
     stats
 }
 
-/// Clip and set up one contiguous run of triangles.
-fn front_end<S: Shader>(
-    shader: &S,
-    verts: &[ClipVertex<S::Varyings>],
-    indices: &[[u32; 3]],
+/// Where the front end sets triangles up for.
+#[derive(Clone, Copy)]
+struct Target {
     width: u32,
     height: u32,
+    tiles_x: u32,
     cull: CullMode,
-) -> Chunk<S::Varyings, S::Face> {
-    let mut ch = Chunk {
-        tris: Vec::with_capacity(indices.len() / 2),
-        culled: 0,
-        clipped: 0,
-    };
-    let mut poly = [verts[0]; MAX_CLIPPED];
+}
+
+/// Clip, set up and bin one contiguous run of triangles into `ch` (emptied first; its bins
+/// already reset).
+fn front_end<S: Shader>(
+    shader: &S,
+    verts: &vertex::Vertices<S::Varyings>,
+    indices: &[[u32; 3]],
+    target: Target,
+    ch: &mut Chunk<S::Varyings, S::Face>,
+) {
+    let Target {
+        width,
+        height,
+        tiles_x,
+        cull,
+    } = target;
+    ch.tris.clear();
+    ch.culled = 0;
+    ch.clipped = 0;
+    let mut poly = None;
     for idx in indices {
-        let Some(v) = fetch(verts, idx) else {
+        let (Some(a), Some(b), Some(c)) = (verts.get(idx[0]), verts.get(idx[1]), verts.get(idx[2]))
+        else {
             ch.culled += 1;
             continue;
         };
-        let codes = [outcode(v[0].pos), outcode(v[1].pos), outcode(v[2].pos)];
+        let sv = [a.screen, b.screen, c.screen];
+        let codes = [sv[0].code, sv[1].code, sv[2].code];
         if codes[0] & codes[1] & codes[2] != 0 {
             ch.culled += 1;
             continue;
         }
         let any = codes[0] | codes[1] | codes[2];
-        if any == 0 {
-            let face = || shader.face(*idx);
-            let pos = [v[0].pos, v[1].pos, v[2].pos];
-            match setup(
-                pos,
-                [v[0].var, v[1].var, v[2].var],
-                face,
-                width,
-                height,
-                cull,
-            ) {
-                Setup::Ready(tri) => ch.tris.push(tri),
+        if any & !NO_SCREEN == 0 {
+            // Inside the clip volume: set up from the shared projected vertices, fetching
+            // the varyings only for a triangle that is kept.
+            let s = if any == 0 {
+                setup_projected(
+                    [sv[0].proj, sv[1].proj, sv[2].proj],
+                    || [a.var, b.var, c.var],
+                    || shader.face(*idx),
+                    width,
+                    height,
+                    cull,
+                )
+            } else {
+                Setup::Empty
+            };
+            match s {
+                Setup::Ready(tri) => ch.push(tri, tiles_x),
                 Setup::Empty | Setup::Culled => ch.culled += 1,
             }
             continue;
         }
+        // The clip-space positions are not kept: recompute them for this rare triangle.
+        let v = idx.map(|i| {
+            let (pos, var) = shader.vertex(i);
+            ClipVertex { pos, var }
+        });
+        let poly = poly.get_or_insert([v[0]; MAX_CLIPPED]);
         ch.clipped += 1;
-        let n = clip_triangle(v, any, &mut poly);
+        let n = clip_triangle(v, any & !NO_SCREEN, poly);
         let before = ch.tris.len();
         if n >= 3 {
             // One per-face evaluation shared by all pieces of the clipped polygon.
@@ -237,7 +348,7 @@ fn front_end<S: Shader>(
                     cull,
                 );
                 if let Setup::Ready(tri) = s {
-                    ch.tris.push(tri);
+                    ch.push(tri, tiles_x);
                 }
             }
         }
@@ -245,14 +356,4 @@ fn front_end<S: Shader>(
             ch.culled += 1;
         }
     }
-    ch
-}
-
-#[inline]
-fn fetch<V: Copy>(verts: &[ClipVertex<V>], idx: &[u32; 3]) -> Option<[ClipVertex<V>; 3]> {
-    Some([
-        *verts.get(idx[0] as usize)?,
-        *verts.get(idx[1] as usize)?,
-        *verts.get(idx[2] as usize)?,
-    ])
 }

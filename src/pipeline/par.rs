@@ -90,6 +90,18 @@ where
     }
 }
 
+/// Calls `f(i, &mut items[i])` for every item, in parallel when enabled.
+pub fn for_each_mut<T: Send, F: Fn(usize, &mut T) + Sync + Send>(items: &mut [T], f: F) {
+    #[cfg(feature = "parallel")]
+    {
+        items.par_iter_mut().enumerate().for_each(|(i, t)| f(i, t));
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        items.iter_mut().enumerate().for_each(|(i, t)| f(i, t));
+    }
+}
+
 /// Number of worker threads available to [`map`].
 pub fn threads() -> usize {
     #[cfg(feature = "parallel")]

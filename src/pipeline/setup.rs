@@ -106,6 +106,50 @@ pub enum Setup<V, F> {
     Culled,
 }
 
+/// A vertex projected to the screen: snapped fixed-point position, z/w and 1/w.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Projected {
+    /// Fixed-point x, y ([`SUBPIXEL_BITS`] fractional bits; |·| ≤ 2²⁹).
+    pub p: [i32; 2],
+    /// z/w (screen-space linear).
+    pub z: f32,
+    /// 1/w.
+    pub inv_w: f32,
+}
+
+/// Projects a clip-space position (w > 0) to the viewport and snaps it; `None` when the
+/// vertex has no usable screen position (see the hardening note inside).
+#[inline(always)]
+pub fn project(pos: Vec4, width: u32, height: u32) -> Option<Projected> {
+    let (w, h) = (width as f32, height as f32);
+    let iw = 1.0 / pos.w;
+    let (nx, ny) = (pos.x * iw, pos.y * iw);
+    let sx = (nx * 0.5 + 0.5) * w;
+    let sy = (0.5 - ny * 0.5) * h;
+    let (fx, fy) = (sx * ONE as f32, sy * ONE as f32);
+    let zi = pos.z * iw;
+    // Hardening (found by fuzz/triangles): after clipping |x|, |y| ≤ 64·w, so |fx|, |fy|
+    // stay below 2²⁸, but a degenerate w — 0, a denormal whose reciprocal overflows, +inf,
+    // or NaN from an unclippable vertex — gives inf/NaN/0 here. `as i64` would saturate to
+    // ±2⁶³ and the edge functions below overflow i64 (a panic with overflow checks,
+    // garbage coverage without). Such a vertex has no screen position: drop the triangle.
+    // The comparisons are written so that NaN fails them. Also dropped: w below 1e-30
+    // (iw above MAX_INV_W): near w ≈ 1e-37 the clipped polygon's vertices are f32
+    // denormals with a few bits of precision, its fan pieces folded over each other and a
+    // pixel was shaded twice by one triangle (fuzz/triangles crash-ca4c4ffe…). Real
+    // cameras keep w ≥ near, far above this.
+    let sane = iw > 0.0
+        && iw <= MAX_INV_W
+        && fx.abs() <= MAX_FIXED
+        && fy.abs() <= MAX_FIXED
+        && zi.is_finite();
+    sane.then(|| Projected {
+        p: [fx.round() as i32, fy.round() as i32],
+        z: zi,
+        inv_w: iw,
+    })
+}
+
 /// Projects clip-space positions (w > 0), snaps them and builds the triangle. `face` is
 /// called only for a triangle that survives culling and has covered samples, so per-face
 /// work (flat shading, `auto`'s estimate) is not spent on back faces or slivers.
@@ -118,39 +162,30 @@ pub fn setup<V: Copy, F: Copy>(
     height: u32,
     cull: CullMode,
 ) -> Setup<V, F> {
-    let (w, h) = (width as f32, height as f32);
-    let mut p = [[0i64; 2]; 3];
-    let mut z = [0f32; 3];
-    let mut inv_w = [0f32; 3];
-    for i in 0..3 {
-        let iw = 1.0 / pos[i].w;
-        let (nx, ny) = (pos[i].x * iw, pos[i].y * iw);
-        let sx = (nx * 0.5 + 0.5) * w;
-        let sy = (0.5 - ny * 0.5) * h;
-        let (fx, fy) = (sx * ONE as f32, sy * ONE as f32);
-        let zi = pos[i].z * iw;
-        // Hardening (found by fuzz/triangles): after clipping |x|, |y| ≤ 64·w, so |fx|, |fy|
-        // stay below 2²⁸, but a degenerate w — 0, a denormal whose reciprocal overflows, +inf,
-        // or NaN from an unclippable vertex — gives inf/NaN/0 here. `as i64` would saturate to
-        // ±2⁶³ and the edge functions below overflow i64 (a panic with overflow checks,
-        // garbage coverage without). Such a vertex has no screen position: drop the triangle.
-        // The comparisons are written so that NaN fails them. Also dropped: w below 1e-30
-        // (iw above MAX_INV_W): near w ≈ 1e-37 the clipped polygon's vertices are f32
-        // denormals with a few bits of precision, its fan pieces folded over each other and a
-        // pixel was shaded twice by one triangle (fuzz/triangles crash-ca4c4ffe…). Real
-        // cameras keep w ≥ near, far above this.
-        let sane = iw > 0.0
-            && iw <= MAX_INV_W
-            && fx.abs() <= MAX_FIXED
-            && fy.abs() <= MAX_FIXED
-            && zi.is_finite();
-        if !sane {
-            return Setup::Empty;
-        }
-        p[i] = [fx.round() as i64, fy.round() as i64];
-        z[i] = zi;
-        inv_w[i] = iw;
-    }
+    let (Some(a), Some(b), Some(c)) = (
+        project(pos[0], width, height),
+        project(pos[1], width, height),
+        project(pos[2], width, height),
+    ) else {
+        return Setup::Empty;
+    };
+    setup_projected([a, b, c], || var, face, width, height, cull)
+}
+
+/// [`setup`] from vertices already projected (the vertex stage projects each vertex once
+/// for all the triangles that share it). `var` is called only for a triangle that is kept.
+#[inline]
+pub fn setup_projected<V: Copy, F: Copy>(
+    v: [Projected; 3],
+    var: impl FnOnce() -> [V; 3],
+    face: impl FnOnce() -> F,
+    width: u32,
+    height: u32,
+    cull: CullMode,
+) -> Setup<V, F> {
+    let mut p = v.map(|v| [v.p[0] as i64, v.p[1] as i64]);
+    let mut z = v.map(|v| v.z);
+    let mut inv_w = v.map(|v| v.inv_w);
     // Twice the signed area; negative for counter-clockwise-in-NDC (front) faces, since the
     // y axis flips between NDC and the image.
     let area = Edge::new(p[0], p[1]).eval(p[2][0], p[2][1]);
@@ -163,12 +198,10 @@ pub fn setup<V: Copy, F: Copy>(
         CullMode::Front if front => return Setup::Culled,
         _ => {}
     }
-    let mut var = var;
     let area = if front {
         p.swap(1, 2);
         z.swap(1, 2);
         inv_w.swap(1, 2);
-        var.swap(1, 2);
         -area
     } else {
         area
@@ -187,6 +220,10 @@ pub fn setup<V: Copy, F: Copy>(
     ];
     if min[0] > max[0] || min[1] > max[1] {
         return Setup::Empty;
+    }
+    let mut var = var();
+    if front {
+        var.swap(1, 2);
     }
     Setup::Ready(Triangle {
         edges: [

@@ -3,7 +3,9 @@
 
 use glam::Vec4;
 
-use crate::shading::Shader;
+use super::clip::outcode;
+use super::setup::{project, Projected};
+use crate::shading::{Shader, LANES};
 
 /// A vertex after the vertex shader: clip-space position and its varyings.
 #[derive(Clone, Copy, Debug)]
@@ -14,12 +16,93 @@ pub struct ClipVertex<V> {
     pub var: V,
 }
 
-/// Runs `shader.vertex` for indices `0..count` in parallel, results in index order.
-pub fn run<S: Shader>(shader: &S, count: usize) -> Vec<ClipVertex<S::Varyings>> {
-    let mut out = Vec::new();
-    super::par::map_into(count, &mut out, |i| {
-        let (pos, var) = shader.vertex(i as u32);
-        ClipVertex { pos, var }
+/// A vertex's screen position, computed once for all triangles that share it.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ScreenVertex {
+    /// Projected and snapped position (meaningful when `code` is 0).
+    pub proj: Projected,
+    /// Clip outcode ([`outcode`]), plus [`NO_SCREEN`] when the vertex cannot be projected.
+    pub code: u8,
+}
+
+/// Outcode bit: inside the clip volume but without a usable screen position.
+pub const NO_SCREEN: u8 = 0x80;
+
+/// A vertex after the vertex stage: where it lands on screen and its varyings. (Its
+/// clip-space position is recomputed for the rare triangle that needs clipping.)
+#[derive(Clone, Copy, Debug)]
+pub struct ShadedVertex<V> {
+    /// Screen position and outcode.
+    pub screen: ScreenVertex,
+    /// Values to interpolate.
+    pub var: V,
+}
+
+/// Outcode and screen position of a clip-space position.
+#[inline(always)]
+pub fn to_screen(pos: Vec4, width: u32, height: u32) -> ScreenVertex {
+    let code = outcode(pos);
+    if code != 0 {
+        return ScreenVertex {
+            proj: Projected::default(),
+            code,
+        };
+    }
+    match project(pos, width, height) {
+        Some(proj) => ScreenVertex { proj, code: 0 },
+        None => ScreenVertex {
+            proj: Projected::default(),
+            code: NO_SCREEN,
+        },
+    }
+}
+
+/// Shaded vertices in groups of [`LANES`] (the last group padded), as the vertex stage
+/// produces them.
+pub struct Vertices<V> {
+    groups: Vec<[ShadedVertex<V>; LANES]>,
+    count: usize,
+}
+
+impl<V> Default for Vertices<V> {
+    fn default() -> Self {
+        Vertices {
+            groups: Vec::new(),
+            count: 0,
+        }
+    }
+}
+
+impl<V: Copy> Vertices<V> {
+    /// Vertex `i`, or `None` past the end.
+    #[inline(always)]
+    pub fn get(&self, i: u32) -> Option<&ShadedVertex<V>> {
+        let i = i as usize;
+        if i < self.count {
+            Some(&self.groups[i / LANES][i % LANES])
+        } else {
+            None
+        }
+    }
+}
+
+/// Runs the vertex shader for indices `0..count`, [`LANES`] at a time through
+/// [`Shader::vertices`], and projects each vertex once; in parallel, results in index order.
+pub fn run<S: Shader>(
+    shader: &S,
+    count: usize,
+    width: u32,
+    height: u32,
+    out: &mut Vertices<S::Varyings>,
+) {
+    out.count = count;
+    super::par::map_into(count.div_ceil(LANES), &mut out.groups, |g| {
+        let first = (g * LANES) as u32;
+        let last = count as u32 - 1;
+        let v = shader.vertices(std::array::from_fn(|k| (first + k as u32).min(last)));
+        v.map(|(pos, var)| ShadedVertex {
+            screen: to_screen(pos, width, height),
+            var,
+        })
     });
-    out
 }

@@ -89,8 +89,20 @@ impl SurfaceInputs<'_> {
 
 /// Illumination once per face.
 pub struct FlatShader<'a>(pub SurfaceInputs<'a>);
-/// Illumination once per vertex, colours interpolated.
-pub struct GouraudShader<'a>(pub SurfaceInputs<'a>);
+/// Illumination once per vertex, colours interpolated; [`LANES`] vertices at a time through
+/// a [`BatchPlan`] when the material and lights allow it.
+pub struct GouraudShader<'a> {
+    inputs: SurfaceInputs<'a>,
+    plan: Option<BatchPlan>,
+}
+
+impl<'a> GouraudShader<'a> {
+    /// A per-vertex shader over `inputs`.
+    pub fn new(inputs: SurfaceInputs<'a>) -> Self {
+        let plan = BatchPlan::new(inputs.material, inputs.lighting, inputs.camera);
+        GouraudShader { inputs, plan }
+    }
+}
 /// Illumination once per fragment; [`LANES`] fragments at a time through a
 /// [`BatchPlan`] when the material and lights allow it.
 pub struct PhongShader<'a> {
@@ -143,9 +155,32 @@ impl Shader for GouraudShader<'_> {
 
     #[inline(always)]
     fn vertex(&self, i: u32) -> (Vec4, Vec3) {
-        let p = self.0.positions[i as usize];
-        let n = self.0.normals[i as usize];
-        (self.0.clip(i), self.0.illuminate(p, n))
+        let p = self.inputs.positions[i as usize];
+        let n = self.inputs.normals[i as usize];
+        (self.inputs.clip(i), self.inputs.illuminate(p, n))
+    }
+
+    #[inline(always)]
+    fn vertices(&self, idx: [u32; LANES]) -> [(Vec4, Vec3); LANES] {
+        let Some(plan) = &self.plan else {
+            return idx.map(|i| self.vertex(i));
+        };
+        let p = idx.map(|i| self.inputs.positions[i as usize]);
+        let n = idx.map(|i| self.inputs.normals[i as usize]);
+        let pc: [[f32; LANES]; 3] = std::array::from_fn(|c| p.map(|v| v[c]));
+        let nc: [[f32; LANES]; 3] = std::array::from_fn(|c| n.map(|v| v[c]));
+        let mut colour = [Vec3::ZERO; LANES];
+        let inp = &self.inputs;
+        plan.shade(
+            inp.material,
+            inp.lighting,
+            inp.camera,
+            [&pc[0], &pc[1], &pc[2]],
+            [&nc[0], &nc[1], &nc[2]],
+            0xFF,
+            &mut colour,
+        );
+        std::array::from_fn(|k| (inp.clip(idx[k]), colour[k]))
     }
 
     #[inline(always)]
@@ -154,6 +189,14 @@ impl Shader for GouraudShader<'_> {
     #[inline(always)]
     fn fragment(&self, c: &Vec3, _: &()) -> Vec3 {
         *c
+    }
+
+    #[inline(always)]
+    fn fragments(&self, c: Lanes<'_, Vec3>, _: &[(); LANES], _: u8, out: &mut [Vec3; LANES]) {
+        let [r, g, b] = [c.component(0), c.component(1), c.component(2)];
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = Vec3::new(r[i], g[i], b[i]);
+        }
     }
 }
 

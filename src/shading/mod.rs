@@ -29,10 +29,17 @@ pub trait Shader: Sync {
     /// Values interpolated across triangles.
     type Varyings: Varyings;
     /// A value computed once per face and handed unchanged to each of its fragments.
-    type Face: Copy + Send + Sync;
+    type Face: Copy + Send + Sync + 'static;
 
     /// Clip-space position and varyings of vertex `index`.
     fn vertex(&self, index: u32) -> (Vec4, Self::Varyings);
+
+    /// [`Shader::vertex`] for [`LANES`] vertices at once (indices may repeat at the end of
+    /// the mesh); the vertex stage calls this. Its default calls `vertex` lane by lane.
+    #[inline(always)]
+    fn vertices(&self, indices: [u32; LANES]) -> [(Vec4, Self::Varyings); LANES] {
+        indices.map(|i| self.vertex(i))
+    }
     /// The per-face value of the triangle with these vertex indices.
     fn face(&self, indices: [u32; 3]) -> Self::Face;
     /// Linear RGB colour of a fragment.
