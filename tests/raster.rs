@@ -42,6 +42,50 @@ fn coverage_matches_exact_reference_for_random_triangles() {
     );
 }
 
+/// Triangles taller than ~2000 px take the rasterizer's i64 edge path (a block row's edge
+/// values no longer fit the i32 lanes); both paths must agree with the exact reference.
+#[test]
+fn coverage_matches_exact_reference_for_tall_triangles() {
+    let (w, h) = (40, 3000);
+    let mut rng = Lcg(11);
+    let mut covered_total = 0;
+    for k in 0..24 {
+        let tall = k % 3 != 0;
+        let v: [[f64; 2]; 3] = std::array::from_fn(|_| {
+            // Odd triangles on the half-pixel lattice, so samples fall exactly on edges.
+            let c = |rng: &mut Lcg, lo, hi| {
+                if k % 2 == 0 {
+                    rng.coord(lo, hi)
+                } else {
+                    rng.lattice(lo, hi)
+                }
+            };
+            let y = if tall {
+                c(&mut rng, -200.0, 3200.0)
+            } else {
+                c(&mut rng, 1400.0, 1500.0)
+            };
+            [c(&mut rng, -10.0, 50.0), y]
+        });
+        let got = counts(&[v], w, h, CullMode::None);
+        for y in 0..h {
+            for x in 0..w {
+                let want = reference_covered(v, x, y) as u32;
+                assert_eq!(
+                    got[(y * w + x) as usize],
+                    want,
+                    "triangle {k} {v:?} pixel ({x},{y})"
+                );
+                covered_total += want;
+            }
+        }
+    }
+    assert!(
+        covered_total > 100_000,
+        "the tall triangles must cover something"
+    );
+}
+
 #[test]
 fn shared_edge_is_drawn_exactly_once() {
     let (w, h) = (64, 64);

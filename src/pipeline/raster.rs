@@ -13,6 +13,9 @@ use super::framebuffer::{TILE, TILE_PIXELS};
 use super::setup::{Triangle, HALF, ONE};
 use crate::shading::{Lanes, Shader, Varyings, LANES, MAX_COMPONENTS};
 
+type F8 = wide::f32x8;
+type I8 = wide::i32x8;
+
 /// Block edge for whole-block accept/reject; one block row is one batch of [`LANES`] pixels.
 pub const BLOCK: i32 = LANES as i32;
 
@@ -168,6 +171,21 @@ struct Rect {
     lanes: u8,
 }
 
+/// The lane index of each lane.
+const LANE_F: F8 = F8::new([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
+const LANE_I: I8 = I8::new([0, 1, 2, 3, 4, 5, 6, 7]);
+/// Bit `i` in lane `i`.
+const LANE_BIT: I8 = I8::new([1, 2, 4, 8, 16, 32, 64, 128]);
+/// Largest |∂E/∂x| per pixel for which a block row's edge values fit the i32 fast path:
+/// 7·step < 2³⁰, so (clamped base) + lane·step stays inside i32.
+const MAX_I32_STEP: i64 = (1 << 30) / 8;
+
+/// The lanes whose bit is set in `bits`, as an all-ones/all-zeros f32 mask.
+#[inline(always)]
+fn lane_mask(bits: u8) -> F8 {
+    bytemuck::cast((I8::splat(bits as i32) & LANE_BIT).simd_eq(LANE_BIT))
+}
+
 /// One block, a row of [`LANES`] pixels at a time. `FULL`: the block is inside all three
 /// edges, so the edge test is skipped. `DEFER`: store fragments for [`resolve`] instead of
 /// shading and adding them here.
@@ -184,57 +202,68 @@ fn block<S: Shader, const FULL: bool, const DEFER: bool>(
     let sx = rect.bx as i64 * ONE + HALF;
     let steps = tri.edges.map(|e| e.a * ONE);
     let bias = tri.edges.map(|e| e.bias);
+    // Exact integer edge test, 8 lanes in i32 when the steps are small enough (edges
+    // shorter than ~2000 px in y), else in i64 lane by lane.
+    let narrow = steps.iter().all(|s| s.abs() < MAX_I32_STEP);
+    let lane_steps = steps.map(|s| I8::splat(s as i32) * LANE_I);
     // Barycentric weights l_i = E_i / (2·area) along a row: l_i(lane) = l_i(0) + lane·dl_i.
-    let dl = steps.map(|s| s as f32 * tri.inv_area);
+    let dl = steps.map(|s| F8::splat(s as f32 * tri.inv_area) * LANE_F);
+    let tz = tri.z.map(F8::splat);
     let mut kept = 0;
     for py in rect.rows[0]..=rect.rows[1] {
         let sy = py as i64 * ONE + HALF;
         let base = tri.edges.map(|e| e.eval(sx, sy));
         let mut cover = rect.lanes;
         if !FULL {
-            let mut m = 0u8;
-            for lane in 0..LANES {
-                let k = lane as i64;
-                // Covered when every E_i ≥ bias_i, i.e. no E_i − bias_i is negative.
-                let e = (base[0] + steps[0] * k - bias[0])
-                    | (base[1] + steps[1] * k - bias[1])
-                    | (base[2] + steps[2] * k - bias[2]);
-                m |= ((e >= 0) as u8) << lane;
-            }
+            let m = if narrow {
+                let mut inside = I8::splat(-1);
+                for k in 0..3 {
+                    // Covered when E_k − bias_k ≥ 0. Clamping to ±2³⁰ keeps every sign,
+                    // since the row varies by less than 2³⁰.
+                    let e0 = (base[k] - bias[k]).clamp(-(1 << 30), 1 << 30) as i32;
+                    inside &= (I8::splat(e0) + lane_steps[k]).simd_gt(I8::splat(-1));
+                }
+                inside.to_bitmask() as u8
+            } else {
+                let mut m = 0u8;
+                for lane in 0..LANES {
+                    let k = lane as i64;
+                    let e = (base[0] + steps[0] * k - bias[0])
+                        | (base[1] + steps[1] * k - bias[1])
+                        | (base[2] + steps[2] * k - bias[2]);
+                    m |= ((e >= 0) as u8) << lane;
+                }
+                m
+            };
             cover &= m;
             if cover == 0 {
                 continue;
             }
         }
-        let l0 = base.map(|b| b as f32 * tri.inv_area);
-        let mut l = [[0f32; LANES]; 3];
-        let mut z = [0f32; LANES];
-        for lane in 0..LANES {
-            let k = lane as f32;
-            for i in 0..3 {
-                l[i][lane] = l0[i] + dl[i] * k;
-            }
-            z[lane] = l[0][lane] * tri.z[0] + l[1][lane] * tri.z[1] + l[2][lane] * tri.z[2];
-        }
+        let l: [F8; 3] = std::array::from_fn(|k| F8::splat(base[k] as f32 * tri.inv_area) + dl[k]);
+        let z = l[0] * tz[0] + l[1] * tz[1] + l[2] * tz[2];
         let row = ((py - oy) * TILE as i32) as usize;
         let col = (rect.bx - ox) as usize;
         let idx = row + col;
         let depth: &mut [f32; LANES] = (&mut tile.depth[idx..idx + LANES]).try_into().unwrap();
-        let mut pass = cover;
-        if state.depth_test {
-            let mut m = 0u8;
-            for lane in 0..LANES {
-                m |= ((z[lane] < depth[lane]) as u8) << lane;
-            }
-            pass &= m;
-        }
+        let stored = F8::new(*depth);
+        let pass = if state.depth_test {
+            cover & z.simd_lt(stored).to_bitmask() as u8
+        } else {
+            cover
+        };
         if pass == 0 {
             continue;
         }
         if DEFER {
-            store::<S>(tri, scratch, depth, state.depth_write, &l, &z, pass, idx);
+            let keep = lane_mask(pass);
+            if state.depth_write {
+                *depth = keep.select(z, stored).to_array();
+            }
+            store::<S>(tri, scratch, &l, keep, pass, idx);
             scratch.pending[(py - oy) as usize] |= (pass as u64) << col;
         } else {
+            let (l, z) = (l.map(|v| v.to_array()), z.to_array());
             let mut bits = pass;
             while bits != 0 {
                 let lane = bits.trailing_zeros() as usize;
@@ -260,40 +289,22 @@ fn block<S: Shader, const FULL: bool, const DEFER: bool>(
     kept
 }
 
-/// Keeps the fragments of one block row that passed the depth test (`pass`): their depth and
-/// their perspective-correct varyings, all [`LANES`] at once, component by component.
+/// Keeps the fragments of one block row that passed the depth test (`keep`, `pass`): their
+/// perspective-correct varyings, all [`LANES`] at once, component by component.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 fn store<S: Shader>(
     tri: &Triangle<S::Varyings, S::Face>,
     scratch: &mut TileScratch<S::Varyings, S::Face>,
-    depth: &mut [f32; LANES],
-    depth_write: bool,
-    l: &[[f32; LANES]; 3],
-    z: &[f32; LANES],
+    l: &[F8; 3],
+    keep: F8,
     pass: u8,
     idx: usize,
 ) {
-    let keep: [bool; LANES] = std::array::from_fn(|lane| pass >> lane & 1 != 0);
-    if depth_write {
-        for lane in 0..LANES {
-            depth[lane] = if keep[lane] { z[lane] } else { depth[lane] };
-        }
-    }
     // Perspective-correct weights: interpolate attribute/w and 1/w linearly in screen space,
     // then divide (Heckbert & Moreton 1991): w_k = (l_k/w_k) / Σ_j (l_j/w_j).
-    let mut w = [[0f32; LANES]; 3];
-    for lane in 0..LANES {
-        let q = [
-            l[0][lane] * tri.inv_w[0],
-            l[1][lane] * tri.inv_w[1],
-            l[2][lane] * tri.inv_w[2],
-        ];
-        let s = 1.0 / (q[0] + q[1] + q[2]);
-        for k in 0..3 {
-            w[k][lane] = q[k] * s;
-        }
-    }
+    let q: [F8; 3] = std::array::from_fn(|k| l[k] * F8::splat(tri.inv_w[k]));
+    let s = F8::ONE / (q[0] + q[1] + q[2]);
+    let w = q.map(|q| q * s);
     let n = S::Varyings::COMPONENTS;
     let group = idx / LANES;
     let out = &mut scratch.soa[group * n..group * n + n];
@@ -303,10 +314,8 @@ fn store<S: Shader>(
             tri.var[1].component(c),
             tri.var[2].component(c),
         ];
-        for lane in 0..LANES {
-            let x = v[0] * w[0][lane] + v[1] * w[1][lane] + v[2] * w[2][lane];
-            dst[lane] = if keep[lane] { x } else { dst[lane] };
-        }
+        let x = F8::splat(v[0]) * w[0] + F8::splat(v[1]) * w[1] + F8::splat(v[2]) * w[2];
+        *dst = keep.select(x, F8::new(*dst)).to_array();
     }
     if std::mem::size_of::<S::Face>() != 0 {
         let mut bits = pass;
