@@ -9,6 +9,25 @@ use illume::{Shader, Varyings};
 mod common;
 use common::{counts, reference_covered, Flat, Lcg, COUNT};
 
+/// Draws one triangle and checks every pixel against the exact reference; returns how many
+/// pixels it covers.
+fn assert_coverage_exact(v: [[f64; 2]; 3], w: u32, h: u32, k: usize) -> u32 {
+    let got = counts(&[v], w, h, CullMode::None);
+    let mut covered = 0;
+    for y in 0..h {
+        for x in 0..w {
+            let want = reference_covered(v, x, y) as u32;
+            assert_eq!(
+                got[(y * w + x) as usize],
+                want,
+                "triangle {k} {v:?} pixel ({x},{y})"
+            );
+            covered += want;
+        }
+    }
+    covered
+}
+
 #[test]
 fn coverage_matches_exact_reference_for_random_triangles() {
     let (w, h) = (64, 64);
@@ -23,18 +42,7 @@ fn coverage_matches_exact_reference_for_random_triangles() {
                 [rng.lattice(-4.0, 68.0), rng.lattice(-4.0, 68.0)]
             };
         }
-        let got = counts(&[v], w, h, CullMode::None);
-        for y in 0..h {
-            for x in 0..w {
-                let want = reference_covered(v, x, y) as u32;
-                assert_eq!(
-                    got[(y * w + x) as usize],
-                    want,
-                    "triangle {k} {v:?} pixel ({x},{y})"
-                );
-                covered_total += want;
-            }
-        }
+        covered_total += assert_coverage_exact(v, w, h, k);
     }
     assert!(
         covered_total > 10_000,
@@ -67,18 +75,7 @@ fn coverage_matches_exact_reference_for_tall_triangles() {
             };
             [c(&mut rng, -10.0, 50.0), y]
         });
-        let got = counts(&[v], w, h, CullMode::None);
-        for y in 0..h {
-            for x in 0..w {
-                let want = reference_covered(v, x, y) as u32;
-                assert_eq!(
-                    got[(y * w + x) as usize],
-                    want,
-                    "triangle {k} {v:?} pixel ({x},{y})"
-                );
-                covered_total += want;
-            }
-        }
+        covered_total += assert_coverage_exact(v, w, h, k);
     }
     assert!(
         covered_total > 100_000,
