@@ -2,7 +2,8 @@
 //! (`illume::illumination::shade`), the unit of work of every frequency: per face, per vertex
 //! or per fragment. A scene pays only for what it holds — a Lambert material skips the
 //! specular term, a scene without area lights never runs their code — and these numbers show
-//! by how much.
+//! by how much. The second group runs the same points through the 8-lane batch path
+//! ([`illume::shading::BatchPlan`]) for the models and lights it covers.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use glam::Vec3;
@@ -11,7 +12,8 @@ use illume::illumination::shade;
 use illume::light::{
     AreaLight, AreaShape, Attenuation, Cone, DirectionalLight, PointLight, SpotLight,
 };
-use illume::{Light, Lighting, Material};
+use illume::shading::{BatchPlan, LANES};
+use illume::{Camera, Light, Lighting, Material};
 
 fn materials() -> Vec<(&'static str, Material)> {
     let phong = Material::phong(Vec3::splat(0.1), Vec3::splat(0.6), Vec3::splat(0.4), 32.0);
@@ -117,6 +119,50 @@ fn bench(c: &mut Criterion) {
                     let mut acc = Vec3::ZERO;
                     for (p, n) in &pts {
                         acc += shade(std::hint::black_box(&m), &lighting, *p, *n, v);
+                    }
+                    acc
+                })
+            });
+        }
+    }
+    g.finish();
+
+    // The same 64 points through the batch path (8 lanes a call) where it applies: what a
+    // per-fragment or per-vertex Phong/Blinn/Lambert shader pays per point.
+    let mut g = c.benchmark_group("shade_batch8");
+    let camera = Camera::perspective(Vec3::new(0.0, 3.0, 3.0), Vec3::ZERO, 45.0, 0.1, 100.0);
+    let lanes: Vec<[[[f32; LANES]; 3]; 2]> = pts
+        .chunks_exact(LANES)
+        .map(|c| {
+            let p = std::array::from_fn(|k| std::array::from_fn(|i| c[i].0[k]));
+            let n = std::array::from_fn(|k| std::array::from_fn(|i| c[i].1[k]));
+            [p, n]
+        })
+        .collect();
+    for (ln, light) in lights() {
+        let lighting = Lighting {
+            ambient: Vec3::ONE,
+            lights: vec![light],
+        };
+        for (mn, m) in materials() {
+            let Some(plan) = BatchPlan::new(&m, &lighting, &camera) else {
+                continue;
+            };
+            g.bench_function(format!("{mn}/{ln}"), |b| {
+                b.iter(|| {
+                    let mut acc = Vec3::ZERO;
+                    let mut out = [Vec3::ZERO; LANES];
+                    for [p, n] in &lanes {
+                        plan.shade(
+                            std::hint::black_box(&m),
+                            &lighting,
+                            &camera,
+                            [&p[0], &p[1], &p[2]],
+                            [&n[0], &n[1], &n[2]],
+                            0xFF,
+                            &mut out,
+                        );
+                        acc += out.iter().sum::<Vec3>();
                     }
                     acc
                 })

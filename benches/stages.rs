@@ -36,7 +36,7 @@ fn stages(c: &mut Criterion) {
 
     let mut verts = vertex::Vertices::default();
     g.bench_function("vertex", |b| {
-        b.iter(|| pool.install(|| vertex::run(&shader, n, w, h, &mut verts)))
+        b.iter(|| pool.install(|| vertex::run(&shader, 0..n, w, h, &mut verts)))
     });
     let set_up = || {
         let mut tris = Vec::new();

@@ -44,6 +44,6 @@ pub use error::Error;
 pub use light::{Light, Lighting};
 pub use output::Image;
 pub use pipeline::{Framebuffer, RasterState};
-pub use render::{render, render_frame, FrameStats, RenderOptions};
+pub use render::{render, render_frame, FrameStats, RenderOptions, Renderer};
 pub use scene::{Camera, Mesh, Object, Scene};
 pub use shading::{Frequency, Shader, Varyings};

@@ -440,3 +440,54 @@ fn interpolation_is_exact_on_the_varyings_trait() {
     );
     assert_eq!(w, (2.0, Vec2::new(0.75, 0.5)));
 }
+
+/// A draw larger than one pipeline segment (2¹⁸ triangles): streamed segment by segment with
+/// per-segment vertex ranges (indices in mesh order), or with one shared vertex pass (indices
+/// shuffled, so the ranges overlap). A flat grid facing the camera covers each pixel of its
+/// footprint with exactly one triangle, so the image does not depend on the order: a
+/// triangle lost or doubled at a segment boundary would show.
+#[test]
+fn segmented_draws_match_for_any_triangle_order() {
+    use illume::scene::primitives::plane;
+    use illume::{Frequency, Material, Object, RenderOptions, Scene};
+    let mesh = plane(363);
+    assert!(mesh.indices.len() > 1 << 18);
+    let mut shuffled = mesh.clone();
+    let mut rng = Lcg(3);
+    for i in (1..shuffled.indices.len()).rev() {
+        let j = (rng.next() % (i as u64 + 1)) as usize;
+        shuffled.indices.swap(i, j);
+    }
+    let opts = RenderOptions {
+        width: 1024,
+        height: 1024,
+        shading: Some(Frequency::Gouraud),
+        ..RenderOptions::default()
+    };
+    let render = |m: &illume::Mesh, threads: usize| {
+        let face_camera = glam::Mat4::from_rotation_x(std::f32::consts::FRAC_PI_2);
+        let obj = Object::new("grid", m.clone(), Material::default()).with_transform(face_camera);
+        let mut scene = Scene::around(vec![obj]).unwrap();
+        scene.cull = CullMode::None;
+        scene.background = Vec3::new(-1.0, 0.0, 0.0); // no shaded pixel can be negative
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| illume::render(&scene, &opts).unwrap())
+    };
+    let a = render(&mesh, 1);
+    let covered = a.pixels.iter().filter(|p| p.x >= 0.0).count();
+    assert!(
+        covered > 300_000,
+        "the grid must fill most of the image ({covered})"
+    );
+    assert!(
+        a.pixels == render(&mesh, 2).pixels,
+        "thread count changed the image"
+    );
+    assert!(
+        a.pixels == render(&shuffled, 2).pixels,
+        "triangle order changed the image"
+    );
+}

@@ -103,6 +103,9 @@ impl<V, F> Chunk<V, F> {
 
 /// Triangles per front-end chunk at most; there are also at least 4 chunks per thread.
 const MAX_CHUNK: usize = 16384;
+/// Triangles per segment: the unit the pipeline streams a draw in (working memory about
+/// 64 Ki × the set-up triangle size, e.g. ~14 MB for per-fragment Phong).
+const SEGMENT: usize = 1 << 18;
 
 /// Memory a draw needs between its stages (transformed vertices, set-up triangles, tile
 /// bins), kept from one draw to the next so that repeated frames do not allocate, and
@@ -183,49 +186,117 @@ pub fn draw_with<S: Shader>(
         return stats;
     }
     let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
-    let t0 = Instant::now();
     let Stages { verts, front } = buffers.stages::<S::Varyings, S::Face>();
-    let (width, height, tiles_x) = (fb.width(), fb.height(), fb.tiles_x());
-    vertex::run(shader, vertex_count, width, height, verts);
-    let t1 = Instant::now();
+    let (width, height) = (fb.width(), fb.height());
+    // Triangles go through the pipeline a segment at a time — vertices of the segment's
+    // index range, set-up triangles, bins — so a draw's working memory stays bounded
+    // whatever the mesh size. Segments are fixed in size, so the order every tile sees
+    // (hence every pixel) is the same for any thread count.
+    let t0 = Instant::now();
+    let segments = indices.len().div_ceil(SEGMENT);
+    let ranges = par::map(segments, |g| {
+        let seg = &indices[g * SEGMENT..((g + 1) * SEGMENT).min(indices.len())];
+        let last = vertex_count as u32 - 1;
+        // Branch-free so it vectorises; indices past the end are culled later anyway.
+        let flat = seg.as_flattened();
+        let lo = flat.iter().copied().min().unwrap_or(u32::MAX);
+        let hi = flat.iter().copied().max().unwrap_or(0).min(last);
+        if lo > hi {
+            0..0
+        } else {
+            lo as usize..hi as usize + 1
+        }
+    });
+    // Index ranges that overlap a lot (a mesh without index locality): shade every vertex
+    // once for all segments instead.
+    let span: usize = ranges.iter().map(|r| r.len()).sum();
+    let whole = span > vertex_count + vertex_count / 2;
+    if whole {
+        vertex::run(shader, 0..vertex_count, width, height, verts);
+    }
+    stats.vertex_ms += ms(t0, Instant::now());
+    for (g, range) in ranges.into_iter().enumerate() {
+        let seg = &indices[g * SEGMENT..((g + 1) * SEGMENT).min(indices.len())];
+        let t0 = Instant::now();
+        if !whole {
+            vertex::run(shader, range, width, height, verts);
+        }
+        let t1 = Instant::now();
+        let front = front_pass(shader, verts, seg, fb, state, front);
+        let t2 = Instant::now();
+        raster_pass(shader, front, fb, state, &mut stats);
+        let t3 = Instant::now();
+        for ch in front {
+            stats.culled += ch.culled;
+            stats.clipped += ch.clipped;
+        }
+        stats.vertex_ms += ms(t0, t1);
+        stats.setup_ms += ms(t1, t2);
+        stats.raster_ms += ms(t2, t3);
+    }
+    stats
+}
 
+/// Where the front end sets triangles up for.
+#[derive(Clone, Copy)]
+struct Target {
+    width: u32,
+    height: u32,
+    tiles_x: u32,
+    cull: CullMode,
+}
+
+/// Clip, set up and bin `indices` in parallel chunks; returns the chunks in use.
+fn front_pass<'a, S: Shader>(
+    shader: &S,
+    verts: &vertex::Vertices<S::Varyings>,
+    indices: &[[u32; 3]],
+    fb: &Framebuffer,
+    state: &RasterState,
+    front: &'a mut Vec<Chunk<S::Varyings, S::Face>>,
+) -> &'a [Chunk<S::Varyings, S::Face>] {
     let tiles = (fb.tiles_x() * fb.tiles_y()) as usize;
     let per = indices
         .len()
         .div_ceil(4 * par::threads())
         .clamp(1, MAX_CHUNK);
     let chunks = indices.len().div_ceil(per);
-    front.resize_with(chunks, Chunk::default);
+    if front.len() < chunks {
+        front.resize_with(chunks, Chunk::default);
+    }
+    let target = Target {
+        width: fb.width(),
+        height: fb.height(),
+        tiles_x: fb.tiles_x(),
+        cull: state.cull,
+    };
     par::for_each_mut(&mut front[..chunks], |c, ch| {
         let range = c * per..((c + 1) * per).min(indices.len());
         ch.bins.reset(tiles);
-        let target = Target {
-            width,
-            height,
-            tiles_x,
-            cull: state.cull,
-        };
         front_end(shader, verts, &indices[range], target, ch)
     });
-    let front = &front[..chunks];
-    let t2 = Instant::now();
-    for ch in front {
-        stats.culled += ch.culled;
-        stats.clipped += ch.clipped;
-    }
+    &front[..chunks]
+}
 
+/// Every tile in parallel: rasterize its binned triangles in submission order, then shade
+/// the fragments it kept (deferred, [`raster::resolve`]).
+fn raster_pass<S: Shader>(
+    shader: &S,
+    front: &[Chunk<S::Varyings, S::Face>],
+    fb: &mut Framebuffer,
+    state: &RasterState,
+    stats: &mut DrawStats,
+) {
     let tiles_x = fb.tiles_x() as i32;
     let t = TILE as i32;
     let (cleared, clear_color) = (&fb.cleared, fb.clear_color);
-    let counts = par::for_each_chunk2_init(
+    let counts = par::for_each_active_chunk2(
         &mut fb.color,
         &mut fb.depth,
         framebuffer::TILE_PIXELS,
+        |i| front.iter().any(|ch| !ch.bins.lists[i].is_empty()),
         raster::TileScratch::default,
         |scratch, i, color, depth| {
-            if front.iter().all(|ch| ch.bins.lists[i].is_empty()) {
-                return (0, 0, false);
-            }
             if cleared[i] {
                 Framebuffer::materialize(color, depth, clear_color);
             }
@@ -246,28 +317,14 @@ pub fn draw_with<S: Shader>(
             } else {
                 kept
             };
-            (kept, shaded, true)
+            (kept, shaded)
         },
     );
-    for (i, &(kept, shaded, touched)) in counts.iter().enumerate() {
+    for &(i, (kept, shaded)) in &counts {
         stats.fragments_shaded += kept;
         stats.pixels_shaded += shaded;
-        fb.cleared[i] &= !touched;
+        fb.cleared[i] = false;
     }
-    let t4 = Instant::now();
-    stats.vertex_ms = ms(t0, t1);
-    stats.setup_ms = ms(t1, t2);
-    stats.raster_ms = ms(t2, t4);
-    stats
-}
-
-/// Where the front end sets triangles up for.
-#[derive(Clone, Copy)]
-struct Target {
-    width: u32,
-    height: u32,
-    tiles_x: u32,
-    cull: CullMode,
 }
 
 /// Clip, set up and bin one contiguous run of triangles into `ch` (emptied first; its bins

@@ -58,34 +58,44 @@ where
     }
 }
 
-/// [`for_each_chunk2`] with per-worker state: `init()` runs once per worker (rayon's
-/// `map_init`), and `f(state, i, a_chunk, b_chunk)` may reuse it from chunk to chunk.
-pub fn for_each_chunk2_init<A: Send, B: Send, R: Send, T, I, F>(
+/// For each `i` with `active(i)`, calls `f(state, i, a_chunk, b_chunk)` on the i-th pair of
+/// equally sized chunks of `a` and `b`, with per-worker state: `init()` runs once per worker
+/// (rayon's `map_init`). Only the active chunks are split among the workers, so work that
+/// touches a few chunks still spreads over all threads. Results in increasing `i`.
+pub fn for_each_active_chunk2<A, B, R, T, P, I, F>(
     a: &mut [A],
     b: &mut [B],
     chunk: usize,
+    active: P,
     init: I,
     f: F,
-) -> Vec<R>
+) -> Vec<(usize, R)>
 where
+    A: Send,
+    B: Send,
+    R: Send,
+    P: Fn(usize) -> bool,
     I: Fn() -> T + Sync + Send,
     F: Fn(&mut T, usize, &mut [A], &mut [B]) -> R + Sync + Send,
 {
+    let work: Vec<(usize, &mut [A], &mut [B])> = a
+        .chunks_mut(chunk)
+        .zip(b.chunks_mut(chunk))
+        .enumerate()
+        .filter(|(i, _)| active(*i))
+        .map(|(i, (a, b))| (i, a, b))
+        .collect();
     #[cfg(feature = "parallel")]
     {
-        a.par_chunks_mut(chunk)
-            .zip(b.par_chunks_mut(chunk))
-            .enumerate()
-            .map_init(init, |t, (i, (a, b))| f(t, i, a, b))
+        work.into_par_iter()
+            .map_init(init, |t, (i, a, b)| (i, f(t, i, a, b)))
             .collect()
     }
     #[cfg(not(feature = "parallel"))]
     {
         let mut t = init();
-        a.chunks_mut(chunk)
-            .zip(b.chunks_mut(chunk))
-            .enumerate()
-            .map(|(i, (a, b))| f(&mut t, i, a, b))
+        work.into_iter()
+            .map(|(i, a, b)| (i, f(&mut t, i, a, b)))
             .collect()
     }
 }

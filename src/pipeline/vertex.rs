@@ -61,44 +61,48 @@ pub fn to_screen(pos: Vec4, width: u32, height: u32) -> ScreenVertex {
 /// produces them.
 pub struct Vertices<V> {
     groups: Vec<[ShadedVertex<V>; LANES]>,
-    count: usize,
+    /// The vertex indices held: `range.start + k` is in group `k / LANES`.
+    range: std::ops::Range<usize>,
 }
 
 impl<V> Default for Vertices<V> {
     fn default() -> Self {
         Vertices {
             groups: Vec::new(),
-            count: 0,
+            range: 0..0,
         }
     }
 }
 
 impl<V: Copy> Vertices<V> {
-    /// Vertex `i`, or `None` past the end.
+    /// Vertex `i`, or `None` outside the range run last.
     #[inline(always)]
     pub fn get(&self, i: u32) -> Option<&ShadedVertex<V>> {
-        let i = i as usize;
-        if i < self.count {
-            Some(&self.groups[i / LANES][i % LANES])
+        let k = (i as usize).wrapping_sub(self.range.start);
+        if k < self.range.len() {
+            Some(&self.groups[k / LANES][k % LANES])
         } else {
             None
         }
     }
 }
 
-/// Runs the vertex shader for indices `0..count`, [`LANES`] at a time through
+/// Runs the vertex shader for the vertex indices `range`, [`LANES`] at a time through
 /// [`Shader::vertices`], and projects each vertex once; in parallel, results in index order.
 pub fn run<S: Shader>(
     shader: &S,
-    count: usize,
+    range: std::ops::Range<usize>,
     width: u32,
     height: u32,
     out: &mut Vertices<S::Varyings>,
 ) {
-    out.count = count;
-    super::par::map_into(count.div_ceil(LANES), &mut out.groups, |g| {
-        let first = (g * LANES) as u32;
-        let last = count as u32 - 1;
+    out.range = range.clone();
+    if range.is_empty() {
+        return;
+    }
+    super::par::map_into(range.len().div_ceil(LANES), &mut out.groups, |g| {
+        let first = (range.start + g * LANES) as u32;
+        let last = range.end as u32 - 1;
         let v = shader.vertices(std::array::from_fn(|k| (first + k as u32).min(last)));
         v.map(|(pos, var)| ShadedVertex {
             screen: to_screen(pos, width, height),

@@ -1,0 +1,263 @@
+//! How frame time grows with triangle count and with pixel count: renders the common scene
+//! (UV spheres, 45° camera fitted to the bounding sphere, one directional light, back faces
+//! culled) per vertex and per fragment at 1 and 2 threads, prints a table, writes
+//! `scaling.csv` and two log–log charts (`scaling-triangles.svg`, `scaling-pixels.svg`) with
+//! the fitted slope of each series (1.0 = cost proportional to the work).
+//!
+//! ```text
+//! cargo run --release --example scaling -- [--out DIR] [--frames N] [--quick]
+//! ```
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use illume::scene::primitives::uv_sphere;
+use illume::{Frequency, Material, Object, RenderOptions, Renderer, Scene};
+use plotters::prelude::*;
+
+struct Row {
+    sweep: &'static str,
+    stacks: u32,
+    triangles: usize,
+    width: u32,
+    height: u32,
+    mode: Frequency,
+    threads: usize,
+    ms: f64,
+    fragments: u64,
+}
+
+fn median_ms(scene: &Scene, w: u32, h: u32, mode: Frequency, frames: usize) -> (f64, u64) {
+    let opts = RenderOptions {
+        width: w,
+        height: h,
+        shading: Some(mode),
+        ..RenderOptions::default()
+    };
+    let mut r = Renderer::new(scene, &opts).expect("valid scene");
+    for _ in 0..2 {
+        r.frame();
+    }
+    let mut t: Vec<f64> = Vec::with_capacity(frames);
+    let mut frags = 0;
+    for _ in 0..frames {
+        let s = r.frame();
+        t.push(s.frame_ms);
+        frags = s.draw.pixels_shaded;
+    }
+    t.sort_by(f64::total_cmp);
+    (t[t.len() / 2], frags)
+}
+
+/// Least-squares slope of log(ms) against log(x).
+fn slope(points: &[(f64, f64)]) -> f64 {
+    let n = points.len() as f64;
+    let (lx, ly): (Vec<f64>, Vec<f64>) = points.iter().map(|&(x, y)| (x.ln(), y.ln())).unzip();
+    let (mx, my) = (lx.iter().sum::<f64>() / n, ly.iter().sum::<f64>() / n);
+    let sxy: f64 = lx.iter().zip(&ly).map(|(x, y)| (x - mx) * (y - my)).sum();
+    let sxx: f64 = lx.iter().map(|x| (x - mx) * (x - mx)).sum();
+    sxy / sxx
+}
+
+fn chart(
+    rows: &[Row],
+    sweep: &str,
+    x_of: fn(&Row) -> f64,
+    x_label: &str,
+    path: &std::path::Path,
+) -> Result<Vec<String>, Box<dyn std::error::Error>> {
+    let sel: Vec<&Row> = rows.iter().filter(|r| r.sweep == sweep).collect();
+    let (xmin, xmax) = sel.iter().fold((f64::MAX, 0f64), |(a, b), r| {
+        (a.min(x_of(r)), b.max(x_of(r)))
+    });
+    let (ymin, ymax) = sel
+        .iter()
+        .fold((f64::MAX, 0f64), |(a, b), r| (a.min(r.ms), b.max(r.ms)));
+    let root = SVGBackend::new(path, (760, 480)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let mut c = ChartBuilder::on(&root)
+        .caption(
+            format!("illume frame time vs {x_label} (log-log)"),
+            ("sans-serif", 18),
+        )
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(56)
+        .build_cartesian_2d(
+            (xmin * 0.8..xmax * 1.25).log_scale(),
+            (ymin * 0.8..ymax * 1.25).log_scale(),
+        )?;
+    c.configure_mesh()
+        .x_desc(x_label)
+        .y_desc("median frame ms")
+        .draw()?;
+    let mut notes = Vec::new();
+    let series = [
+        (Frequency::Gouraud, 1, RGBColor(31, 119, 180)),
+        (Frequency::Gouraud, 2, RGBColor(120, 180, 230)),
+        (Frequency::Phong, 1, RGBColor(214, 39, 40)),
+        (Frequency::Phong, 2, RGBColor(240, 140, 140)),
+    ];
+    for (mode, threads, col) in series {
+        let pts: Vec<(f64, f64)> = sel
+            .iter()
+            .filter(|r| r.mode == mode && r.threads == threads)
+            .map(|r| (x_of(r), r.ms))
+            .collect();
+        if pts.len() < 2 {
+            continue;
+        }
+        let k = slope(&pts);
+        let name = format!("{} {} thr (slope {k:.2})", mode.name(), threads);
+        notes.push(name.clone());
+        c.draw_series(LineSeries::new(pts.clone(), col.stroke_width(2)))?
+            .label(name)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], col.stroke_width(2)));
+        c.draw_series(pts.iter().map(|&p| Circle::new(p, 3, col.filled())))?;
+    }
+    c.configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()?;
+    root.present()?;
+    Ok(notes)
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let mut out = PathBuf::from(".");
+    let mut frames = 7;
+    let mut quick = false;
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--out" => out = PathBuf::from(args.next().ok_or("--out needs a folder")?),
+            "--frames" => frames = args.next().ok_or("--frames needs a number")?.parse()?,
+            "--quick" => quick = true,
+            "-h" | "--help" => {
+                println!("scaling [--out DIR] [--frames N] [--quick]");
+                return Ok(());
+            }
+            other => return Err(format!("unknown argument {other}").into()),
+        }
+    }
+    std::fs::create_dir_all(&out)?;
+    let tess: &[u32] = if quick {
+        &[16, 64, 256]
+    } else {
+        &[16, 32, 64, 128, 256, 512, 1024]
+    };
+    let sizes: &[(u32, u32)] = if quick {
+        &[(480, 270), (1920, 1080)]
+    } else {
+        &[
+            (480, 270),
+            (960, 540),
+            (1280, 720),
+            (1920, 1080),
+            (2560, 1440),
+            (3840, 2160),
+        ]
+    };
+    let scene_of = |stacks: u32| {
+        let mesh = uv_sphere(stacks, 2 * stacks);
+        let tris = mesh.indices.len();
+        let obj = Object::new("sphere", mesh, Material::default());
+        (
+            Scene::around(vec![obj]).expect("a sphere has vertices"),
+            tris,
+        )
+    };
+    let mut rows = Vec::new();
+    for threads in [1usize, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()?;
+        for &stacks in tess {
+            let (scene, tris) = scene_of(stacks);
+            for mode in [Frequency::Gouraud, Frequency::Phong] {
+                let (ms, fragments) = pool.install(|| median_ms(&scene, 1920, 1080, mode, frames));
+                eprintln!(
+                    "triangles {tris:>9} {:<7} {threads} thr {ms:8.2} ms",
+                    mode.name()
+                );
+                rows.push(Row {
+                    sweep: "triangles",
+                    stacks,
+                    triangles: tris,
+                    width: 1920,
+                    height: 1080,
+                    mode,
+                    threads,
+                    ms,
+                    fragments,
+                });
+            }
+        }
+        let stacks = 256;
+        let (scene, tris) = scene_of(stacks);
+        for &(w, h) in sizes {
+            for mode in [Frequency::Gouraud, Frequency::Phong] {
+                let (ms, fragments) = pool.install(|| median_ms(&scene, w, h, mode, frames));
+                eprintln!(
+                    "pixels {:>10} {:<7} {threads} thr {ms:8.2} ms",
+                    w * h,
+                    mode.name()
+                );
+                rows.push(Row {
+                    sweep: "pixels",
+                    stacks,
+                    triangles: tris,
+                    width: w,
+                    height: h,
+                    mode,
+                    threads,
+                    ms,
+                    fragments,
+                });
+            }
+        }
+    }
+    let mut csv = String::from(
+        "sweep,stacks,triangles,width,height,pixels,mode,threads,median_ms,pixels_shaded\n",
+    );
+    for r in &rows {
+        writeln!(
+            csv,
+            "{},{},{},{},{},{},{},{},{:.3},{}",
+            r.sweep,
+            r.stacks,
+            r.triangles,
+            r.width,
+            r.height,
+            r.width * r.height,
+            r.mode.name(),
+            r.threads,
+            r.ms,
+            r.fragments
+        )?;
+    }
+    std::fs::write(out.join("scaling.csv"), csv)?;
+    let a = chart(
+        &rows,
+        "triangles",
+        |r| r.triangles as f64,
+        "triangles (UV sphere, 1920x1080)",
+        &out.join("scaling-triangles.svg"),
+    )?;
+    let pixel_tris = rows
+        .iter()
+        .find(|r| r.sweep == "pixels")
+        .map_or(0, |r| r.triangles);
+    let b = chart(
+        &rows,
+        "pixels",
+        |r| (r.width * r.height) as f64,
+        &format!("pixels ({pixel_tris}-triangle sphere)"),
+        &out.join("scaling-pixels.svg"),
+    )?;
+    println!("triangles: {}", a.join("; "));
+    println!("pixels: {}", b.join("; "));
+    println!("wrote {}", out.display());
+    Ok(())
+}
