@@ -441,7 +441,7 @@ fn interpolation_is_exact_on_the_varyings_trait() {
     assert_eq!(w, (2.0, Vec2::new(0.75, 0.5)));
 }
 
-/// A draw larger than one pipeline segment (2¹⁸ triangles): streamed segment by segment with
+/// A draw of four pipeline segments (2¹⁶ triangles each): streamed segment by segment with
 /// per-segment vertex ranges (indices in mesh order), or with one shared vertex pass (indices
 /// shuffled, so the ranges overlap). A flat grid facing the camera covers each pixel of its
 /// footprint with exactly one triangle, so the image does not depend on the order: a
@@ -451,7 +451,7 @@ fn segmented_draws_match_for_any_triangle_order() {
     use illume::scene::primitives::plane;
     use illume::{Frequency, Material, Object, RenderOptions, Scene};
     let mesh = plane(363);
-    assert!(mesh.indices.len() > 1 << 18);
+    assert!(mesh.indices.len() > 3 << 16);
     let mut shuffled = mesh.clone();
     let mut rng = Lcg(3);
     for i in (1..shuffled.indices.len()).rev() {

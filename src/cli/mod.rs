@@ -323,9 +323,9 @@ fn render_in_pool(a: &RenderArgs) -> Result<(), String> {
         r.frame();
     }
     let mut frames: Vec<_> = (0..a.frames).map(|_| r.frame()).collect();
+    let peak_rss_kb = peak_rss_kb();
     let t = illume::pipeline::Instant::now();
-    let image = r.image();
-    let rgb = image.to_rgb8(a.linear);
+    let rgb = r.framebuffer().to_rgb8(a.linear);
     let png =
         illume::output::encode_png(width, height, &rgb, &a.output).map_err(|e| e.to_string())?;
     let encode_ms = t.elapsed().as_secs_f64() * 1e3;
@@ -334,10 +334,24 @@ fn render_in_pool(a: &RenderArgs) -> Result<(), String> {
         frames.sort_by(|x, y| x.frame_ms.total_cmp(&y.frame_ms));
         let median = frames[frames.len() / 2];
         let threads = rayon::current_num_threads();
-        let line = serde_json_line(&median, encode_ms, threads, a, width, height);
+        let mut line = serde_json_line(&median, encode_ms, threads, a, width, height);
+        line.pop(); // the closing brace
+        line += &format!(
+            ",\"pixels_shaded\":{},\"peak_rss_kb\":{}}}",
+            median.draw.pixels_shaded,
+            peak_rss_kb.map_or("null".into(), |k| k.to_string())
+        );
         println!("{line}");
     }
     Ok(())
+}
+
+/// The process's peak resident set so far (`VmHWM`, Linux), read before the image is
+/// encoded: the memory the scene and its frames needed.
+fn peak_rss_kb() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    line.split_whitespace().nth(1)?.parse().ok()
 }
 
 fn serde_json_line(

@@ -143,6 +143,34 @@ impl Framebuffer {
         }
     }
 
+    /// Row-major 8-bit RGB, sRGB-encoded or (with `linear`) the linear values unencoded —
+    /// what [`crate::Image::to_rgb8`] gives for [`Framebuffer::to_rows`], without the
+    /// intermediate f32 image (12 bytes a pixel).
+    pub fn to_rgb8(&self, linear: bool) -> Vec<u8> {
+        let encode = |c: f32| {
+            if linear {
+                crate::output::to_u8(c)
+            } else {
+                crate::output::linear_to_srgb8(c)
+            }
+        };
+        let mut out = Vec::with_capacity((self.width * self.height * 3) as usize);
+        let mut push = |p: &Vec3| out.extend(p.to_array().map(encode));
+        for y in 0..self.height {
+            for tx in 0..self.tiles_x {
+                let x0 = tx * TILE;
+                let n = (self.width - x0).min(TILE) as usize;
+                let start = self.offset(x0, y);
+                if self.is_cleared(start) {
+                    (0..n).for_each(|_| push(&self.clear_color));
+                } else {
+                    self.color[start..start + n].iter().for_each(&mut push);
+                }
+            }
+        }
+        out
+    }
+
     /// Row-major linear colour, `width × height` values.
     pub fn to_rows(&self) -> Vec<Vec3> {
         let mut out = Vec::with_capacity((self.width * self.height) as usize);
@@ -188,5 +216,12 @@ mod tests {
         assert_eq!(rows.len(), 210);
         assert_eq!(rows[1], Vec3::X);
         assert_eq!(rows.iter().filter(|&&p| p == c).count(), 209);
+        let img = crate::Image {
+            width: 70,
+            height: 3,
+            pixels: rows,
+        };
+        assert_eq!(fb.to_rgb8(false), img.to_rgb8(false));
+        assert_eq!(fb.to_rgb8(true), img.to_rgb8(true));
     }
 }

@@ -105,7 +105,7 @@ impl<V, F> Chunk<V, F> {
 const MAX_CHUNK: usize = 16384;
 /// Triangles per segment: the unit the pipeline streams a draw in (working memory about
 /// 64 Ki × the set-up triangle size, e.g. ~14 MB for per-fragment Phong).
-const SEGMENT: usize = 1 << 18;
+const SEGMENT: usize = 1 << 16;
 
 /// Memory a draw needs between its stages (transformed vertices, set-up triangles, tile
 /// bins), kept from one draw to the next so that repeated frames do not allocate, and
