@@ -1,8 +1,9 @@
 //! How frame time grows with triangle count and with pixel count: renders the common scene
 //! (UV spheres, 45° camera fitted to the bounding sphere, one directional light, back faces
 //! culled) per vertex and per fragment at 1 and 2 threads, prints a table, writes
-//! `scaling.csv` and two log–log charts (`scaling-triangles.svg`, `scaling-pixels.svg`) with
-//! the fitted slope of each series (1.0 = cost proportional to the work).
+//! `scaling.csv` and two charts (`scaling-triangles.svg|png`, `scaling-pixels.svg|png`) with the
+//! least-squares line of each series: fixed cost, marginal cost per triangle or pixel, R²
+//! (1 = frame time exactly linear in the work).
 //!
 //! ```text
 //! cargo run --release --example scaling -- [--out DIR] [--frames N] [--quick]
@@ -49,23 +50,55 @@ fn median_ms(scene: &Scene, w: u32, h: u32, mode: Frequency, frames: usize) -> (
     (t[t.len() / 2], frags)
 }
 
-/// Least-squares slope of log(ms) against log(x).
-fn slope(points: &[(f64, f64)]) -> f64 {
+/// Least-squares line ms = a + b·x and its coefficient of determination R².
+fn linear_fit(points: &[(f64, f64)]) -> (f64, f64, f64) {
     let n = points.len() as f64;
-    let (lx, ly): (Vec<f64>, Vec<f64>) = points.iter().map(|&(x, y)| (x.ln(), y.ln())).unzip();
-    let (mx, my) = (lx.iter().sum::<f64>() / n, ly.iter().sum::<f64>() / n);
-    let sxy: f64 = lx.iter().zip(&ly).map(|(x, y)| (x - mx) * (y - my)).sum();
-    let sxx: f64 = lx.iter().map(|x| (x - mx) * (x - mx)).sum();
-    sxy / sxx
+    let mx = points.iter().map(|p| p.0).sum::<f64>() / n;
+    let my = points.iter().map(|p| p.1).sum::<f64>() / n;
+    let sxy: f64 = points.iter().map(|(x, y)| (x - mx) * (y - my)).sum();
+    let sxx: f64 = points.iter().map(|(x, _)| (x - mx) * (x - mx)).sum();
+    let b = sxy / sxx;
+    let a = my - b * mx;
+    let ss_res: f64 = points.iter().map(|(x, y)| (y - a - b * x).powi(2)).sum();
+    let ss_tot: f64 = points.iter().map(|(_, y)| (y - my).powi(2)).sum();
+    (a, b, 1.0 - ss_res / ss_tot)
 }
 
+/// Draws the chart as `<stem>.svg` and `<stem>.png`; returns the series notes.
 fn chart(
     rows: &[Row],
     sweep: &str,
     x_of: fn(&Row) -> f64,
     x_label: &str,
-    path: &std::path::Path,
+    stem: &std::path::Path,
 ) -> Result<Vec<String>, Box<dyn std::error::Error>> {
+    let svg = stem.with_extension("svg");
+    let png = stem.with_extension("png");
+    chart_on(SVGBackend::new(&svg, (760, 480)).into_drawing_area(), rows, sweep, x_of, x_label)?;
+    // plotters' bitmap backend without its image-crate feature: draw into RGB bytes.
+    let mut buf = vec![0u8; 760 * 480 * 3];
+    let notes = chart_on(
+        BitMapBackend::with_buffer(&mut buf, (760, 480)).into_drawing_area(),
+        rows,
+        sweep,
+        x_of,
+        x_label,
+    )?;
+    let bytes = illume::output::encode_png(760, 480, &buf, &png)?;
+    illume::output::write_atomic(&png, &bytes)?;
+    Ok(notes)
+}
+
+fn chart_on<DB: DrawingBackend>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    rows: &[Row],
+    sweep: &str,
+    x_of: fn(&Row) -> f64,
+    x_label: &str,
+) -> Result<Vec<String>, Box<dyn std::error::Error>>
+where
+    DB::ErrorType: 'static,
+{
     let sel: Vec<&Row> = rows.iter().filter(|r| r.sweep == sweep).collect();
     let (xmin, xmax) = sel.iter().fold((f64::MAX, 0f64), |(a, b), r| {
         (a.min(x_of(r)), b.max(x_of(r)))
@@ -73,21 +106,26 @@ fn chart(
     let (ymin, ymax) = sel
         .iter()
         .fold((f64::MAX, 0f64), |(a, b), r| (a.min(r.ms), b.max(r.ms)));
-    let root = SVGBackend::new(path, (760, 480)).into_drawing_area();
     root.fill(&WHITE)?;
     let mut c = ChartBuilder::on(&root)
         .caption(
-            format!("illume frame time vs {x_label} (log-log)"),
+            format!("illume frame time vs {x_label}"),
             ("sans-serif", 18),
         )
         .margin(12)
         .x_label_area_size(40)
         .y_label_area_size(56)
-        .build_cartesian_2d(
-            (xmin * 0.8..xmax * 1.25).log_scale(),
-            (ymin * 0.8..ymax * 1.25).log_scale(),
-        )?;
+        .build_cartesian_2d(0.0..xmax * 1.05, 0.0..ymax * 1.1)?;
+    let _ = (xmin, ymin);
     c.configure_mesh()
+        .x_label_formatter(&|x| {
+            if *x >= 1e6 {
+                format!("{:.1}M", x / 1e6)
+            } else {
+                format!("{:.0}k", x / 1e3)
+            }
+        })
+        .y_label_formatter(&|y| format!("{y:.0}"))
         .x_desc(x_label)
         .y_desc("median frame ms")
         .draw()?;
@@ -107,13 +145,25 @@ fn chart(
         if pts.len() < 2 {
             continue;
         }
-        let k = slope(&pts);
-        let name = format!("{} {} thr (slope {k:.2})", mode.name(), threads);
+        let (a, b, r2) = linear_fit(&pts);
+        let per = if sweep == "pixels" { "px" } else { "tri" };
+        let name = format!(
+            "{} {} thr: {a:.2} ms + {:.2} ns/{per}, R² {r2:.4}",
+            mode.name(),
+            threads,
+            b * 1e6
+        );
         notes.push(name.clone());
-        c.draw_series(LineSeries::new(pts.clone(), col.stroke_width(2)))?
+        let x_end = xmax * 1.05;
+        c.draw_series(DashedLineSeries::new(
+            vec![(0.0, a), (x_end, a + b * x_end)],
+            6,
+            4,
+            col.stroke_width(1),
+        ))?;
+        c.draw_series(pts.iter().map(|&p| Circle::new(p, 4, col.filled())))?
             .label(name)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], col.stroke_width(2)));
-        c.draw_series(pts.iter().map(|&p| Circle::new(p, 3, col.filled())))?;
+            .legend(move |(x, y)| Circle::new((x + 8, y), 4, col.filled()));
     }
     c.configure_series_labels()
         .background_style(WHITE.mix(0.85))
@@ -142,6 +192,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     }
     std::fs::create_dir_all(&out)?;
+    illume::sweep::chart::register_font();
     let tess: &[u32] = if quick {
         &[16, 64, 256]
     } else {
@@ -243,7 +294,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "triangles",
         |r| r.triangles as f64,
         "triangles (UV sphere, 1920x1080)",
-        &out.join("scaling-triangles.svg"),
+        &out.join("scaling-triangles"),
     )?;
     let pixel_tris = rows
         .iter()
@@ -254,7 +305,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "pixels",
         |r| (r.width * r.height) as f64,
         &format!("pixels ({pixel_tris}-triangle sphere)"),
-        &out.join("scaling-pixels.svg"),
+        &out.join("scaling-pixels"),
     )?;
     println!("triangles: {}", a.join("; "));
     println!("pixels: {}", b.join("; "));

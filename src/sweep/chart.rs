@@ -137,17 +137,22 @@ where
     Ok(())
 }
 
-/// Draws `sweep-<scene>-<res>.svg` and `.png` into `out`.
-pub fn draw(cells: &[&Cell], scene: &str, res: u32, out: &Path) -> Result<Vec<PathBuf>> {
+/// Registers the embedded DejaVu Sans as plotters' "sans-serif" (its text needs a
+/// registered font; there is no system font lookup). Idempotent.
+pub fn register_font() {
     static FONT: std::sync::Once = std::sync::Once::new();
     FONT.call_once(|| {
-        // The embedded DejaVu Sans; plotters' bitmap text needs a registered font.
         let _ = plotters::style::register_font(
             "sans-serif",
             FontStyle::Normal,
             crate::figures::text::FONT_BYTES,
         );
     });
+}
+
+/// Draws `sweep-<scene>-<res>.svg` and `.png` into `out`.
+pub fn draw(cells: &[&Cell], scene: &str, res: u32, out: &Path) -> Result<Vec<PathBuf>> {
+    register_font();
     let title = format!("{scene}: speed vs accuracy at {res}×{res}");
     let (w, h) = (900u32, 600u32);
     let svg = out.join(format!("sweep-{scene}-{res}.svg"));
