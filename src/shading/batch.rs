@@ -156,7 +156,10 @@ impl BatchPlan {
         // V toward the eye, normalised as `Camera::view_dir` + `unit_or_zero` do; a lane where
         // that takes a rare branch (|V| under- or overflows, or is not unit after one
         // normalisation) goes to the scalar path.
+        let has_spec = !matches!(self.lobe, Lobe::None);
         let (v, odd) = match self.ortho_v {
+            // Lambert never reads V.
+            _ if !has_spec => ([zero; 3], 0),
             Some(ov) => (
                 [F8::splat(ov.x), F8::splat(ov.y), F8::splat(ov.z)],
                 if ov == Vec3::ZERO { 0xFF } else { 0 },
@@ -181,7 +184,6 @@ impl BatchPlan {
             F8::splat(self.ambient.z),
         ];
         let phong = matches!(self.lobe, Lobe::Phong);
-        let has_spec = !matches!(self.lobe, Lobe::None);
         for light in &self.lights {
             let (l, f, intensity) = match *light {
                 BatchLight::Directional { l, intensity } => (
@@ -242,13 +244,22 @@ impl BatchPlan {
                 spec = match self.exponent {
                     Exponent::Whole(e) => {
                         // Exponentiation by squaring, bit by bit of e, all lanes together.
+                        // Operands under 1.2e-19 are flushed to 0 first: their products
+                        // would be subnormal, which costs a microcode assist (~100 cycles) per
+                        // operation on x86 — most fragments lie far down the lobe. The error
+                        // is below 1.2e-38, far below what 8 bits (or the tests) can see.
+                        let tiny = F8::splat(1.2e-19);
+                        let flush = |v: F8| v.simd_lt(tiny).select(zero, v);
                         let (mut y, mut b, mut k) = (one, x, e);
                         while k > 0 {
+                            b = flush(b);
                             if k & 1 == 1 {
-                                y *= b;
+                                y = flush(y) * b;
                             }
-                            b *= b;
                             k >>= 1;
+                            if k > 0 {
+                                b *= b;
+                            }
                         }
                         if e > 0 {
                             x.simd_le(zero).select(zero, y)
