@@ -74,7 +74,13 @@ fn chart(
 ) -> Result<Vec<String>, Box<dyn std::error::Error>> {
     let svg = stem.with_extension("svg");
     let png = stem.with_extension("png");
-    chart_on(SVGBackend::new(&svg, (760, 480)).into_drawing_area(), rows, sweep, x_of, x_label)?;
+    chart_on(
+        SVGBackend::new(&svg, (760, 480)).into_drawing_area(),
+        rows,
+        sweep,
+        x_of,
+        x_label,
+    )?;
     // plotters' bitmap backend without its image-crate feature: draw into RGB bytes.
     let mut buf = vec![0u8; 760 * 480 * 3];
     let notes = chart_on(

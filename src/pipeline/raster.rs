@@ -351,14 +351,19 @@ pub fn resolve<S: Shader>(
             let g = idx / LANES;
             let vars = Lanes::new(&scratch.soa[g * n..g * n + n]);
             let faces: &[S::Face; LANES] = scratch.faces[idx..idx + LANES].try_into().unwrap();
-            let mut out = [Vec3::ZERO; LANES];
-            shader.fragments(vars, faces, mask, &mut out);
-            let color = &mut tile.color[idx..idx + LANES];
-            let mut m = mask;
-            while m != 0 {
-                let lane = m.trailing_zeros() as usize;
-                m &= m - 1;
-                color[lane] = out[lane];
+            let color: &mut [Vec3; LANES] = (&mut tile.color[idx..idx + LANES]).try_into().unwrap();
+            if mask == 0xFF {
+                // A full run (most of them): the shader writes the tile directly.
+                shader.fragments(vars, faces, mask, color);
+            } else {
+                let mut out = [Vec3::ZERO; LANES];
+                shader.fragments(vars, faces, mask, &mut out);
+                let mut m = mask;
+                while m != 0 {
+                    let lane = m.trailing_zeros() as usize;
+                    m &= m - 1;
+                    color[lane] = out[lane];
+                }
             }
             shaded += mask.count_ones() as u64;
         }
