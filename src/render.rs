@@ -166,11 +166,18 @@ impl<'s> Renderer<'s> {
                 Frequency::Auto => {
                     let (w, h) = (self.fb.width(), self.fb.height());
                     let tris = mesh.indices.len();
-                    if prefers_fragments(&mesh.positions, tris, self.view_proj, w, h) {
+                    let phong = PhongShader::new(inputs);
+                    // With the batch path (Lambert/Phong/Blinn–Phong under directional and
+                    // point lights) shading every pixel costs about what rasterizing it does,
+                    // less than auto's per-triangle estimate: the most accurate frequency is
+                    // also the cheapest (measured in README, "Speed against accuracy").
+                    if phong.is_batched()
+                        || prefers_fragments(&mesh.positions, tris, self.view_proj, w, h)
+                    {
                         draw_with(
                             &mut self.buffers,
                             &mut self.fb,
-                            &PhongShader::new(inputs),
+                            &phong,
                             n,
                             &mesh.indices,
                             &state,

@@ -27,8 +27,9 @@
 
 use glam::{Mat4, Vec3};
 
+use super::batch::BatchPlan;
 use super::frequency::SurfaceInputs;
-use super::Shader;
+use super::{Lanes, Shader, LANES};
 use crate::brdf::Reflection;
 use crate::light::Light;
 
@@ -82,14 +83,14 @@ pub struct AutoShader<'a> {
     extents: Vec<(Vec3, f32)>,
     /// Angle below which a specular lobe is above the budget, or `None` (no specular term).
     lobe: Option<f32>,
+    /// The batch path for the per-fragment triangles, when the material and lights allow it.
+    plan: Option<BatchPlan>,
 }
 
 impl<'a> AutoShader<'a> {
     /// Lights every vertex once (the per-vertex colours) and prepares the estimator.
     pub fn new(s: SurfaceInputs<'a>, budget: f32, width: u32, height: u32) -> Self {
-        let colors = crate::pipeline::par::map(s.positions.len(), |i| {
-            s.illuminate(s.positions[i], s.normals[i])
-        });
+        let colors = vertex_colours(&s);
         let m = s.material;
         let ks = m.ks.max_element();
         let lobe = if ks <= budget {
@@ -122,6 +123,7 @@ impl<'a> AutoShader<'a> {
             budget: budget.max(0.0),
             half_size: [width as f32 * 0.5, height as f32 * 0.5],
             lobe,
+            plan: BatchPlan::new(s.material, s.lighting, s.camera),
         }
     }
 
@@ -246,6 +248,32 @@ fn extent(shape: &crate::light::AreaShape) -> (Vec3, f32) {
     (c, pts.iter().map(|q| q.distance(c)).fold(0.0, f32::max))
 }
 
+/// The Gouraud colour of every vertex, 8 at a time through the batch path when it applies.
+fn vertex_colours(s: &SurfaceInputs<'_>) -> Vec<Vec3> {
+    let n = s.positions.len();
+    let Some(plan) = BatchPlan::new(s.material, s.lighting, s.camera) else {
+        return crate::pipeline::par::map(n, |i| s.illuminate(s.positions[i], s.normals[i]));
+    };
+    let groups = crate::pipeline::par::map(n.div_ceil(LANES), |g| {
+        let idx: [usize; LANES] = std::array::from_fn(|k| (g * LANES + k).min(n - 1));
+        let p: [[f32; LANES]; 3] = std::array::from_fn(|c| idx.map(|i| s.positions[i][c]));
+        let nn: [[f32; LANES]; 3] = std::array::from_fn(|c| idx.map(|i| s.normals[i][c]));
+        let mut out = [Vec3::ZERO; LANES];
+        let (m, l, cam) = (s.material, s.lighting, s.camera);
+        plan.shade(
+            m,
+            l,
+            cam,
+            [&p[0], &p[1], &p[2]],
+            [&nn[0], &nn[1], &nn[2]],
+            0xFF,
+            &mut out,
+        );
+        out
+    });
+    groups.into_iter().flatten().take(n).collect()
+}
+
 impl Shader for AutoShader<'_> {
     type Varyings = (Vec3, (Vec3, Vec3));
     type Face = bool;
@@ -270,6 +298,44 @@ impl Shader for AutoShader<'_> {
             self.s.illuminate(*p, *n)
         } else {
             *c
+        }
+    }
+
+    #[inline(always)]
+    fn fragments(
+        &self,
+        v: Lanes<'_, Self::Varyings>,
+        faces: &[bool; LANES],
+        mask: u8,
+        out: &mut [Vec3; LANES],
+    ) {
+        let per = (0..LANES).fold(0u8, |m, i| m | (faces[i] as u8) << i) & mask;
+        let [r, g, b] = [v.component(0), v.component(1), v.component(2)];
+        for (i, o) in out.iter_mut().enumerate() {
+            if (mask & !per) >> i & 1 != 0 {
+                *o = Vec3::new(r[i], g[i], b[i]);
+            }
+        }
+        if per == 0 {
+            return;
+        }
+        match &self.plan {
+            Some(plan) => plan.shade(
+                self.s.material,
+                self.s.lighting,
+                self.s.camera,
+                [v.component(3), v.component(4), v.component(5)],
+                [v.component(6), v.component(7), v.component(8)],
+                per,
+                out,
+            ),
+            None => {
+                for (i, o) in out.iter_mut().enumerate() {
+                    if per >> i & 1 != 0 {
+                        *o = self.fragment(&v.get(i), &true);
+                    }
+                }
+            }
         }
     }
 }
