@@ -147,6 +147,12 @@ impl Shader for FlatShader<'_> {
     fn fragment(&self, _: &(), face: &Vec3) -> Vec3 {
         *face
     }
+
+    #[inline(always)]
+    fn fragments(&self, _: Lanes<'_, ()>, faces: &[Vec3; LANES], _: u8, out: &mut [Vec3; LANES]) {
+        // Every lane holds some triangle's colour; the rasterizer keeps only the masked ones.
+        *out = *faces;
+    }
 }
 
 impl Shader for GouraudShader<'_> {
