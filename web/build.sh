@@ -5,8 +5,9 @@
 #   which corrupts wasm-bindgen's externref table) → the page files and the bunny.
 # Prints the .wasm size, raw and gzip -9.
 #
-# Environment: CARGO_TARGET_DIR (default target), SIMD=1 to build with
-# -C target-feature=+simd128 (into its own target dir, so the normal build is not redone),
+# Environment: CARGO_TARGET_DIR (default target), SIMD=0 to build without
+# -C target-feature=+simd128 (default on: the `wide` lanes become wasm SIMD; built into its own
+# target dir, so the normal build is not redone),
 # NO_WASM_OPT=1 to skip wasm-opt, SITE=dir to build elsewhere (default web/site).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -14,7 +15,7 @@ cd "$(dirname "$0")/.."
 WBG_VER=0.2.130
 SITE="${SITE:-web/site}"
 TARGET_DIR="${CARGO_TARGET_DIR:-target}"
-if [ "${SIMD:-0}" = 1 ]; then
+if [ "${SIMD:-1}" = 1 ]; then
   TARGET_DIR="$TARGET_DIR/simd128"
   export RUSTFLAGS="${RUSTFLAGS:-} -C target-feature=+simd128"
 fi
@@ -40,7 +41,7 @@ WASM_OPT=web/e2e/node_modules/.bin/wasm-opt
 if [ "${NO_WASM_OPT:-0}" != 1 ] && [ -x "$WASM_OPT" ]; then
   "$WASM_OPT" -O3 --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext \
     --enable-mutable-globals --enable-reference-types --enable-multivalue \
-    $([ "${SIMD:-0}" = 1 ] && echo --enable-simd) "$OUT" -o "$OUT.opt"
+    $([ "${SIMD:-1}" = 1 ] && echo --enable-simd) "$OUT" -o "$OUT.opt"
   mv "$OUT.opt" "$OUT"
   opt="wasm-opt -O3 (binaryen $("$WASM_OPT" --version | grep -o '[0-9]\+' | head -1))"
 else
@@ -52,4 +53,4 @@ cp models/stanford-bunny/stanford-bunny.obj "$SITE/models/"
 
 raw=$(stat -c %s "$OUT")
 gz=$(gzip -9 -c "$OUT" | wc -c)
-echo "build.sh: $SITE ready; illume_bg.wasm $raw bytes ($opt; $bindgen_bytes after wasm-bindgen), gzip -9 $gz bytes$([ "${SIMD:-0}" = 1 ] && echo ', simd128')"
+echo "build.sh: $SITE ready; illume_bg.wasm $raw bytes ($opt; $bindgen_bytes after wasm-bindgen), gzip -9 $gz bytes$([ "${SIMD:-1}" = 1 ] && echo ', simd128')"
