@@ -118,7 +118,8 @@ struct RenderArgs {
     /// Render this many timed frames after two warm-up frames (for --stats).
     #[arg(long, default_value_t = 1)]
     frames: usize,
-    /// Print one JSON line with the median frame time, its breakdown and the counters.
+    /// Print one JSON line: median frame time, its stage breakdown, the counters (triangles,
+    /// fragments, pixels shaded) and the peak RSS before the PNG encode.
     #[arg(long)]
     stats: bool,
 }

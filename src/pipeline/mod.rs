@@ -2,11 +2,13 @@
 //! [`vertex`] → [`clip`] → [`setup`] → [`bin`] → [`raster`] (with the depth test) into a
 //! tiled [`Framebuffer`].
 //!
-//! [`draw`] runs one draw call: the vertex stage in parallel chunks; the front end (clip,
-//! setup, bin) in parallel over contiguous chunks of triangles, each with its own bins; then
-//! every tile in parallel, walking the chunks' bins in order. Each tile therefore sees its
-//! triangles in submission order whatever the thread count, so pixels are bit-identical
-//! for 1, 2 or N threads.
+//! [`draw`] runs one draw call, a segment of 2¹⁶ triangles at a time (bounded memory): the
+//! vertex stage for the segment's vertex range, 8 vertices per shader call, in parallel; the
+//! front end (clip, setup, bin) in parallel over contiguous chunks of the segment, each with its
+//! own bins; then every tile the segment touches in parallel, walking the chunks' bins in order
+//! and shading the pixels it kept afterwards (deferred, [`raster::resolve`]). Each tile
+//! therefore sees its triangles in submission order whatever the thread count, so pixels are
+//! bit-identical for 1, 2 or N threads.
 
 pub mod bin;
 pub mod clip;

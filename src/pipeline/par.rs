@@ -30,34 +30,6 @@ pub fn map_into<T: Send, F: Fn(usize) -> T + Sync + Send>(n: usize, out: &mut Ve
     }
 }
 
-/// Calls `f(i, a_chunk, b_chunk)` for the i-th pair of equally sized chunks of `a` and `b`.
-pub fn for_each_chunk2<A: Send, B: Send, R: Send, F>(
-    a: &mut [A],
-    b: &mut [B],
-    chunk: usize,
-    f: F,
-) -> Vec<R>
-where
-    F: Fn(usize, &mut [A], &mut [B]) -> R + Sync + Send,
-{
-    #[cfg(feature = "parallel")]
-    {
-        a.par_chunks_mut(chunk)
-            .zip(b.par_chunks_mut(chunk))
-            .enumerate()
-            .map(|(i, (a, b))| f(i, a, b))
-            .collect()
-    }
-    #[cfg(not(feature = "parallel"))]
-    {
-        a.chunks_mut(chunk)
-            .zip(b.chunks_mut(chunk))
-            .enumerate()
-            .map(|(i, (a, b))| f(i, a, b))
-            .collect()
-    }
-}
-
 /// For each `i` with `active(i)`, calls `f(state, i, a_chunk, b_chunk)` on the i-th pair of
 /// equally sized chunks of `a` and `b`, with per-worker state: `init()` runs once per worker
 /// (rayon's `map_init`). Only the active chunks are split among the workers, so work that
