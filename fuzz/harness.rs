@@ -47,9 +47,11 @@ pub fn obj(data: &[u8]) {
     }
 }
 
-struct Probe<'a> {
-    clip: &'a [Vec4],
-    count: bool,
+/// Clip-space positions straight through; each fragment is 1 (`count`, for additive coverage
+/// counts) or its interpolated clip-space xyz.
+pub struct Probe<'a> {
+    pub clip: &'a [Vec4],
+    pub count: bool,
 }
 
 impl Shader for Probe<'_> {

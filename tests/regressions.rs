@@ -12,7 +12,7 @@ use glam::{Vec3, Vec4};
 use illume::pipeline::setup::{setup, Setup};
 use illume::pipeline::{draw, Blend, CullMode, Framebuffer, RasterState};
 use illume::scene::{file, obj};
-use illume::{Frequency, RenderOptions, Scene, Shader};
+use illume::{Frequency, RenderOptions, Scene};
 
 mod common;
 #[path = "../fuzz/harness.rs"]
@@ -91,7 +91,10 @@ fn fuzz_triangles_degenerate_w_is_dropped_not_overflowed() {
         let mut fb = Framebuffer::new(31, 31).unwrap();
         let st = draw(
             &mut fb,
-            &Probe { clip: &clip },
+            &harness::Probe {
+                clip: &clip,
+                count: false,
+            },
             3,
             &[[0, 1, 2]],
             &RasterState {
@@ -102,22 +105,6 @@ fn fuzz_triangles_degenerate_w_is_dropped_not_overflowed() {
             },
         );
         assert_eq!(st.triangles_in, 1);
-    }
-}
-
-struct Probe<'a> {
-    clip: &'a [Vec4],
-}
-impl Shader for Probe<'_> {
-    type Varyings = Vec3;
-    type Face = ();
-    fn vertex(&self, i: u32) -> (Vec4, Vec3) {
-        let p = self.clip[i as usize];
-        (p, p.truncate())
-    }
-    fn face(&self, _: [u32; 3]) {}
-    fn fragment(&self, v: &Vec3, _: &()) -> Vec3 {
-        *v
     }
 }
 

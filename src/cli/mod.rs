@@ -335,13 +335,7 @@ fn render_in_pool(a: &RenderArgs) -> Result<(), String> {
         frames.sort_by(|x, y| x.frame_ms.total_cmp(&y.frame_ms));
         let median = frames[frames.len() / 2];
         let threads = rayon::current_num_threads();
-        let mut line = serde_json_line(&median, encode_ms, threads, a, width, height);
-        line.pop(); // the closing brace
-        line += &format!(
-            ",\"pixels_shaded\":{},\"peak_rss_kb\":{}}}",
-            median.draw.pixels_shaded,
-            peak_rss_kb.map_or("null".into(), |k| k.to_string())
-        );
+        let line = serde_json_line(&median, encode_ms, peak_rss_kb, threads, a, width, height);
         println!("{line}");
     }
     Ok(())
@@ -358,6 +352,7 @@ fn peak_rss_kb() -> Option<u64> {
 fn serde_json_line(
     s: &illume::FrameStats,
     encode_ms: f64,
+    peak_rss_kb: Option<u64>,
     threads: usize,
     a: &RenderArgs,
     width: u32,
@@ -369,7 +364,8 @@ fn serde_json_line(
             "{{\"input\":{:?},\"size\":[{},{}],\"shading\":{:?},\"threads\":{},\"frames\":{},",
             "\"median_frame_ms\":{:.3},\"clear_ms\":{:.3},\"vertex_ms\":{:.3},\"clip_setup_ms\":{:.3},",
             "\"bin_ms\":{:.3},\"raster_shade_ms\":{:.3},\"encode_ms\":{:.3},",
-            "\"triangles_in\":{},\"culled\":{},\"clipped\":{},\"fragments_shaded\":{}}}"
+            "\"triangles_in\":{},\"culled\":{},\"clipped\":{},\"fragments_shaded\":{},",
+            "\"pixels_shaded\":{},\"peak_rss_kb\":{}}}"
         ),
         a.input
             .as_ref()
@@ -390,6 +386,8 @@ fn serde_json_line(
         d.triangles_in,
         d.culled,
         d.clipped,
-        d.fragments_shaded
+        d.fragments_shaded,
+        d.pixels_shaded,
+        peak_rss_kb.map_or("null".into(), |k| k.to_string())
     )
 }

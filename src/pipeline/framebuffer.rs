@@ -143,6 +143,24 @@ impl Framebuffer {
         }
     }
 
+    /// Calls `f` with each row's pixels, left to right, one tile-wide run at a time (a
+    /// cleared tile yields its clear colour).
+    fn for_each_row_run(&self, mut f: impl FnMut(&[Vec3])) {
+        let cleared_run = [self.clear_color; TILE as usize];
+        for y in 0..self.height {
+            for tx in 0..self.tiles_x {
+                let x0 = tx * TILE;
+                let n = (self.width - x0).min(TILE) as usize;
+                let start = self.offset(x0, y);
+                if self.is_cleared(start) {
+                    f(&cleared_run[..n]);
+                } else {
+                    f(&self.color[start..start + n]);
+                }
+            }
+        }
+    }
+
     /// Row-major 8-bit RGB, sRGB-encoded or (with `linear`) the linear values unencoded —
     /// what [`crate::Image::to_rgb8`] gives for [`Framebuffer::to_rows`], without the
     /// intermediate f32 image (12 bytes a pixel).
@@ -155,37 +173,18 @@ impl Framebuffer {
             }
         };
         let mut out = Vec::with_capacity((self.width * self.height * 3) as usize);
-        let mut push = |p: &Vec3| out.extend(p.to_array().map(encode));
-        for y in 0..self.height {
-            for tx in 0..self.tiles_x {
-                let x0 = tx * TILE;
-                let n = (self.width - x0).min(TILE) as usize;
-                let start = self.offset(x0, y);
-                if self.is_cleared(start) {
-                    (0..n).for_each(|_| push(&self.clear_color));
-                } else {
-                    self.color[start..start + n].iter().for_each(&mut push);
-                }
+        self.for_each_row_run(|run| {
+            for p in run {
+                out.extend(p.to_array().map(encode));
             }
-        }
+        });
         out
     }
 
     /// Row-major linear colour, `width × height` values.
     pub fn to_rows(&self) -> Vec<Vec3> {
         let mut out = Vec::with_capacity((self.width * self.height) as usize);
-        for y in 0..self.height {
-            for tx in 0..self.tiles_x {
-                let x0 = tx * TILE;
-                let n = (self.width - x0).min(TILE) as usize;
-                let start = self.offset(x0, y);
-                if self.is_cleared(start) {
-                    out.extend(std::iter::repeat_n(self.clear_color, n));
-                } else {
-                    out.extend_from_slice(&self.color[start..start + n]);
-                }
-            }
-        }
+        self.for_each_row_run(|run| out.extend_from_slice(run));
         out
     }
 }

@@ -122,6 +122,7 @@ pub fn rasterize<S: Shader>(
         assert!(<S::Varyings as Varyings>::COMPONENTS <= MAX_COMPONENTS);
     }
     scratch.prepare(&tri.face);
+    let rs = RowSteps::new(tri);
     let deferred = state.blend == Blend::Replace;
     let mut kept = 0;
     // Blocks aligned to the tile grid.
@@ -141,16 +142,16 @@ pub fn rasterize<S: Shader>(
             match (classify(tri, px0, py0, px1, py1), deferred) {
                 (Coverage::Outside, _) => {}
                 (Coverage::Inside, true) => {
-                    kept += block::<S, true, true>(shader, tri, tile, state, scratch, rect)
+                    kept += block::<S, true, true>(shader, tri, tile, state, scratch, &rs, rect)
                 }
                 (Coverage::Partial, true) => {
-                    kept += block::<S, false, true>(shader, tri, tile, state, scratch, rect)
+                    kept += block::<S, false, true>(shader, tri, tile, state, scratch, &rs, rect)
                 }
                 (Coverage::Inside, false) => {
-                    kept += block::<S, true, false>(shader, tri, tile, state, scratch, rect)
+                    kept += block::<S, true, false>(shader, tri, tile, state, scratch, &rs, rect)
                 }
                 (Coverage::Partial, false) => {
-                    kept += block::<S, false, false>(shader, tri, tile, state, scratch, rect)
+                    kept += block::<S, false, false>(shader, tri, tile, state, scratch, &rs, rect)
                 }
             }
             bx += BLOCK;
@@ -158,6 +159,38 @@ pub fn rasterize<S: Shader>(
         by += BLOCK;
     }
     kept
+}
+
+/// A triangle's per-lane constants along a block row, the same for every block.
+#[derive(Clone, Copy)]
+struct RowSteps {
+    /// ∂E_i/∂x per pixel.
+    steps: [i64; 3],
+    bias: [i64; 3],
+    /// Every |step| fits the i32 lanes (edges shorter than ~2000 px in y); else the exact
+    /// edge test runs in i64 lane by lane.
+    narrow: bool,
+    /// lane·step_i.
+    lane_steps: [I8; 3],
+    /// lane·∂l_i/∂x: the barycentric weights l_i = E_i / (2·area) along a row.
+    dl: [F8; 3],
+    /// z at the vertices.
+    tz: [F8; 3],
+}
+
+impl RowSteps {
+    #[inline(always)]
+    fn new<V, F>(tri: &Triangle<V, F>) -> Self {
+        let steps = tri.edges.map(|e| e.a * ONE);
+        RowSteps {
+            steps,
+            bias: tri.edges.map(|e| e.bias),
+            narrow: steps.iter().all(|s| s.abs() < MAX_I32_STEP),
+            lane_steps: steps.map(|s| I8::splat(s as i32) * LANE_I),
+            dl: steps.map(|s| F8::splat(s as f32 * tri.inv_area) * LANE_F),
+            tz: tri.z.map(F8::splat),
+        }
+    }
 }
 
 /// The part of one 8×8 block inside a triangle's bounding box.
@@ -196,19 +229,19 @@ fn block<S: Shader, const FULL: bool, const DEFER: bool>(
     tile: &mut TileTarget<'_>,
     state: &RasterState,
     scratch: &mut TileScratch<S::Varyings, S::Face>,
+    rs: &RowSteps,
     rect: Rect,
 ) -> u64 {
     let [ox, oy] = tile.origin;
     let sx = rect.bx as i64 * ONE + HALF;
-    let steps = tri.edges.map(|e| e.a * ONE);
-    let bias = tri.edges.map(|e| e.bias);
-    // Exact integer edge test, 8 lanes in i32 when the steps are small enough (edges
-    // shorter than ~2000 px in y), else in i64 lane by lane.
-    let narrow = steps.iter().all(|s| s.abs() < MAX_I32_STEP);
-    let lane_steps = steps.map(|s| I8::splat(s as i32) * LANE_I);
-    // Barycentric weights l_i = E_i / (2·area) along a row: l_i(lane) = l_i(0) + lane·dl_i.
-    let dl = steps.map(|s| F8::splat(s as f32 * tri.inv_area) * LANE_F);
-    let tz = tri.z.map(F8::splat);
+    let RowSteps {
+        steps,
+        bias,
+        narrow,
+        lane_steps,
+        dl,
+        tz,
+    } = *rs;
     let mut kept = 0;
     for py in rect.rows[0]..=rect.rows[1] {
         let sy = py as i64 * ONE + HALF;

@@ -90,7 +90,8 @@ pub struct AutoShader<'a> {
 impl<'a> AutoShader<'a> {
     /// Lights every vertex once (the per-vertex colours) and prepares the estimator.
     pub fn new(s: SurfaceInputs<'a>, budget: f32, width: u32, height: u32) -> Self {
-        let colors = vertex_colours(&s);
+        let plan = BatchPlan::new(s.material, s.lighting, s.camera);
+        let colors = vertex_colours(&s, plan.as_ref());
         let m = s.material;
         let ks = m.ks.max_element();
         let lobe = if ks <= budget {
@@ -123,7 +124,7 @@ impl<'a> AutoShader<'a> {
             budget: budget.max(0.0),
             half_size: [width as f32 * 0.5, height as f32 * 0.5],
             lobe,
-            plan: BatchPlan::new(s.material, s.lighting, s.camera),
+            plan,
         }
     }
 
@@ -248,28 +249,11 @@ fn extent(shape: &crate::light::AreaShape) -> (Vec3, f32) {
     (c, pts.iter().map(|q| q.distance(c)).fold(0.0, f32::max))
 }
 
-/// The Gouraud colour of every vertex, 8 at a time through the batch path when it applies.
-fn vertex_colours(s: &SurfaceInputs<'_>) -> Vec<Vec3> {
+/// The Gouraud colour of every vertex, [`LANES`] at a time.
+fn vertex_colours(s: &SurfaceInputs<'_>, plan: Option<&BatchPlan>) -> Vec<Vec3> {
     let n = s.positions.len();
-    let Some(plan) = BatchPlan::new(s.material, s.lighting, s.camera) else {
-        return crate::pipeline::par::map(n, |i| s.illuminate(s.positions[i], s.normals[i]));
-    };
     let groups = crate::pipeline::par::map(n.div_ceil(LANES), |g| {
-        let idx: [usize; LANES] = std::array::from_fn(|k| (g * LANES + k).min(n - 1));
-        let p: [[f32; LANES]; 3] = std::array::from_fn(|c| idx.map(|i| s.positions[i][c]));
-        let nn: [[f32; LANES]; 3] = std::array::from_fn(|c| idx.map(|i| s.normals[i][c]));
-        let mut out = [Vec3::ZERO; LANES];
-        let (m, l, cam) = (s.material, s.lighting, s.camera);
-        plan.shade(
-            m,
-            l,
-            cam,
-            [&p[0], &p[1], &p[2]],
-            [&nn[0], &nn[1], &nn[2]],
-            0xFF,
-            &mut out,
-        );
-        out
+        s.illuminate_vertices(plan, std::array::from_fn(|k| (g * LANES + k).min(n - 1)))
     });
     groups.into_iter().flatten().take(n).collect()
 }
@@ -319,23 +303,12 @@ impl Shader for AutoShader<'_> {
         if per == 0 {
             return;
         }
-        match &self.plan {
-            Some(plan) => plan.shade(
-                self.s.material,
-                self.s.lighting,
-                self.s.camera,
-                [v.component(3), v.component(4), v.component(5)],
-                [v.component(6), v.component(7), v.component(8)],
-                per,
-                out,
-            ),
-            None => {
-                for (i, o) in out.iter_mut().enumerate() {
-                    if per >> i & 1 != 0 {
-                        *o = self.fragment(&v.get(i), &true);
-                    }
-                }
-            }
-        }
+        self.s.illuminate_lanes(
+            self.plan.as_ref(),
+            [v.component(3), v.component(4), v.component(5)],
+            [v.component(6), v.component(7), v.component(8)],
+            per,
+            out,
+        );
     }
 }

@@ -215,10 +215,11 @@ impl BatchPlan {
             };
             let cos0 = dot(nn, l);
             // Two-sided: abs(N·L), with N flipped for the lobe too.
+            // All-zero bits: the "no lane" mask.
             let flip = if self.two_sided {
                 cos0.simd_lt(zero)
             } else {
-                zero.simd_lt(zero)
+                zero
             };
             let cos = flip.select(-cos0, cos0);
             let lit = cos.simd_gt(zero); // false for NaN too

@@ -85,6 +85,50 @@ impl SurfaceInputs<'_> {
     pub(crate) fn illuminate(&self, p: Vec3, n: Vec3) -> Vec3 {
         shade(self.material, self.lighting, p, n, self.camera.view_dir(p))
     }
+
+    /// [`Self::illuminate`] for the lanes `mask` of positions `p` and normals `n` (component
+    /// arrays): through `plan` when there is one, else lane by lane.
+    #[inline(always)]
+    pub(crate) fn illuminate_lanes(
+        &self,
+        plan: Option<&BatchPlan>,
+        p: [&[f32; LANES]; 3],
+        n: [&[f32; LANES]; 3],
+        mask: u8,
+        out: &mut [Vec3; LANES],
+    ) {
+        match plan {
+            Some(plan) => plan.shade(self.material, self.lighting, self.camera, p, n, mask, out),
+            None => {
+                for (i, o) in out.iter_mut().enumerate() {
+                    if mask >> i & 1 != 0 {
+                        let pi = Vec3::new(p[0][i], p[1][i], p[2][i]);
+                        *o = self.illuminate(pi, Vec3::new(n[0][i], n[1][i], n[2][i]));
+                    }
+                }
+            }
+        }
+    }
+
+    /// The colours of vertices `idx` (Gouraud's per-vertex evaluation), [`LANES`] at once.
+    #[inline(always)]
+    pub(crate) fn illuminate_vertices(
+        &self,
+        plan: Option<&BatchPlan>,
+        idx: [usize; LANES],
+    ) -> [Vec3; LANES] {
+        let p: [[f32; LANES]; 3] = std::array::from_fn(|c| idx.map(|i| self.positions[i][c]));
+        let n: [[f32; LANES]; 3] = std::array::from_fn(|c| idx.map(|i| self.normals[i][c]));
+        let mut out = [Vec3::ZERO; LANES];
+        self.illuminate_lanes(
+            plan,
+            [&p[0], &p[1], &p[2]],
+            [&n[0], &n[1], &n[2]],
+            0xFF,
+            &mut out,
+        );
+        out
+    }
 }
 
 /// Illumination once per face.
@@ -168,25 +212,10 @@ impl Shader for GouraudShader<'_> {
 
     #[inline(always)]
     fn vertices(&self, idx: [u32; LANES]) -> [(Vec4, Vec3); LANES] {
-        let Some(plan) = &self.plan else {
-            return idx.map(|i| self.vertex(i));
-        };
-        let p = idx.map(|i| self.inputs.positions[i as usize]);
-        let n = idx.map(|i| self.inputs.normals[i as usize]);
-        let pc: [[f32; LANES]; 3] = std::array::from_fn(|c| p.map(|v| v[c]));
-        let nc: [[f32; LANES]; 3] = std::array::from_fn(|c| n.map(|v| v[c]));
-        let mut colour = [Vec3::ZERO; LANES];
-        let inp = &self.inputs;
-        plan.shade(
-            inp.material,
-            inp.lighting,
-            inp.camera,
-            [&pc[0], &pc[1], &pc[2]],
-            [&nc[0], &nc[1], &nc[2]],
-            0xFF,
-            &mut colour,
-        );
-        std::array::from_fn(|k| (inp.clip(idx[k]), colour[k]))
+        let colour = self
+            .inputs
+            .illuminate_vertices(self.plan.as_ref(), idx.map(|i| i as usize));
+        std::array::from_fn(|k| (self.inputs.clip(idx[k]), colour[k]))
     }
 
     #[inline(always)]
@@ -234,24 +263,12 @@ impl Shader for PhongShader<'_> {
         mask: u8,
         out: &mut [Vec3; LANES],
     ) {
-        match &self.plan {
-            Some(plan) => plan.shade(
-                self.inputs.material,
-                self.inputs.lighting,
-                self.inputs.camera,
-                [v.component(0), v.component(1), v.component(2)],
-                [v.component(3), v.component(4), v.component(5)],
-                mask,
-                out,
-            ),
-            None => {
-                for (i, o) in out.iter_mut().enumerate() {
-                    if mask >> i & 1 != 0 {
-                        let (p, n) = v.get(i);
-                        *o = self.inputs.illuminate(p, n);
-                    }
-                }
-            }
-        }
+        self.inputs.illuminate_lanes(
+            self.plan.as_ref(),
+            [v.component(0), v.component(1), v.component(2)],
+            [v.component(3), v.component(4), v.component(5)],
+            mask,
+            out,
+        );
     }
 }
