@@ -72,6 +72,7 @@ fn stages(c: &mut Criterion) {
     let state = RasterState::default();
     let mut color = vec![glam::Vec3::ZERO; 4096];
     let mut depth = vec![1.0f32; 4096];
+    let mut written = [0u64; TILE as usize];
     let mut scratch = raster::TileScratch::default();
     g.bench_function("raster+shade", |b| {
         b.iter(|| {
@@ -82,6 +83,7 @@ fn stages(c: &mut Criterion) {
                 let mut target = TileTarget {
                     color: &mut color,
                     depth: &mut depth,
+                    written: &mut written,
                     origin: [
                         (i as i32 % fb.tiles_x() as i32) * t,
                         (i as i32 / fb.tiles_x() as i32) * t,

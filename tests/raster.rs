@@ -491,3 +491,101 @@ fn segmented_draws_match_for_any_triangle_order() {
         "triangle order changed the image"
     );
 }
+
+/// Random overlapping triangles with interpolated colours, for [`Shader::DEFERRED`] on or off.
+struct Soup<'a, const D: bool> {
+    clip: &'a [Vec4],
+    color: &'a [Vec3],
+}
+
+impl<const D: bool> Shader for Soup<'_, D> {
+    type Varyings = Vec3;
+    type Face = ();
+    const DEFERRED: bool = D;
+    fn vertex(&self, i: u32) -> (Vec4, Vec3) {
+        (self.clip[i as usize], self.color[i as usize])
+    }
+    fn face(&self, _: [u32; 3]) {}
+    fn fragment(&self, c: &Vec3, _: &()) -> Vec3 {
+        *c * 0.5 + Vec3::splat(0.25)
+    }
+}
+
+/// Shading each fragment as it passes the depth test gives the same pixels as shading each
+/// pixel's nearest fragment after the tile is resolved; over two draws into a framebuffer
+/// cleared to a colour, pixels no triangle covers read back as that colour.
+#[test]
+fn immediate_and_deferred_shading_give_the_same_pixels() {
+    let (w, h) = (301, 203);
+    let mut rng = Lcg(11);
+    let mut f = || (rng.next() % 2001) as f32 / 1000.0 - 1.0;
+    let n = 3 * 400;
+    let clip: Vec<Vec4> = (0..n)
+        .map(|_| Vec4::new(f() * 1.2, f() * 1.2, f() * 0.9, 1.0 + 0.5 * f().abs()))
+        .collect();
+    let color: Vec<Vec3> = (0..n).map(|_| Vec3::new(f(), f(), f()).abs()).collect();
+    let tris: Vec<[u32; 3]> = (0..n as u32 / 3)
+        .map(|t| [3 * t, 3 * t + 1, 3 * t + 2])
+        .collect();
+    let state = RasterState {
+        cull: CullMode::None,
+        ..RasterState::default()
+    };
+    let clear = Vec3::new(0.1, 0.2, 0.3);
+    let mut images = Vec::new();
+    for deferred in [true, false] {
+        let mut fb = Framebuffer::new(w, h).unwrap();
+        fb.clear(clear);
+        let (a, b) = tris.split_at(tris.len() / 2);
+        let mut stats = Vec::new();
+        for half in [a, b] {
+            stats.push(if deferred {
+                draw(
+                    &mut fb,
+                    &Soup::<true> {
+                        clip: &clip,
+                        color: &color,
+                    },
+                    n,
+                    half,
+                    &state,
+                )
+            } else {
+                draw(
+                    &mut fb,
+                    &Soup::<false> {
+                        clip: &clip,
+                        color: &color,
+                    },
+                    n,
+                    half,
+                    &state,
+                )
+            });
+        }
+        if deferred {
+            // The soup overlaps: more fragments pass the depth test than pixels get shaded.
+            assert!(stats[0].fragments_shaded > stats[0].pixels_shaded);
+        }
+        let mut uncovered = 0;
+        for y in 0..h {
+            for x in 0..w {
+                if fb.depth_at(x, y) == 1.0 {
+                    assert_eq!(fb.pixel(x, y), clear, "({x}, {y})");
+                    uncovered += 1;
+                }
+            }
+        }
+        assert!(uncovered > 0 && uncovered < w * h / 2, "{uncovered}");
+        let bits: Vec<u32> = fb
+            .to_rows()
+            .iter()
+            .flat_map(|p| p.to_array().map(f32::to_bits))
+            .collect();
+        images.push(bits);
+    }
+    assert!(
+        images[0] == images[1],
+        "immediate shading differs from deferred"
+    );
+}

@@ -2,9 +2,11 @@
 //! are one contiguous slice that a worker owns while it rasterizes.
 //!
 //! Clearing is deferred ("fast clear", as GPUs and llvmpipe's per-tile clear command do):
-//! [`Framebuffer::clear`] only marks every tile, and a marked tile is filled by the worker
-//! that first rasterizes into it, while its 64 KiB are in that core's cache. Tiles no
-//! triangle touches are never written; reading them yields the clear values.
+//! [`Framebuffer::clear`] only marks every tile. The worker that first rasterizes into a
+//! marked tile fills its depth (16 KiB) but not its colour (48 KiB): from then on a per-pixel
+//! *written* bit says whether the stored colour is current, and an unwritten pixel reads as
+//! the clear colour. Only a draw that reads colour back (additive blending) fills the
+//! remaining pixels. Tiles no triangle touches are never written at all.
 
 use glam::Vec3;
 
@@ -30,10 +32,24 @@ pub struct Framebuffer {
     pub(crate) color: Vec<Vec3>,
     /// Depth, same layout as `color`.
     pub(crate) depth: Vec<f32>,
-    /// `cleared[t]`: tile `t` logically holds `clear_color` and depth 1; its storage is stale.
-    pub(crate) cleared: Vec<bool>,
+    /// What each tile's storage holds.
+    pub(crate) tiles: Vec<TileState>,
     /// The colour of cleared tiles.
     pub(crate) clear_color: Vec3,
+}
+
+/// How much of a tile's storage is current.
+#[derive(Clone, Debug)]
+pub(crate) struct TileState {
+    /// The tile logically holds the clear colour and depth 1; its storage is stale.
+    pub cleared: bool,
+    /// Depth is current; colour is current only at the pixels whose bit is set here
+    /// (bit `x` of row `y`), the others hold the clear colour. All ones: fully current.
+    pub written: [u64; TILE as usize],
+}
+
+impl TileState {
+    const FULL: [u64; TILE as usize] = [u64::MAX; TILE as usize];
 }
 
 /// Checks an image size against the documented limits before anything is allocated.
@@ -71,7 +87,13 @@ impl Framebuffer {
             tiles_y,
             color: vec![Vec3::ZERO; n],
             depth: vec![1.0; n],
-            cleared: vec![false; (tiles_x * tiles_y) as usize],
+            tiles: vec![
+                TileState {
+                    cleared: false,
+                    written: TileState::FULL,
+                };
+                (tiles_x * tiles_y) as usize
+            ],
             clear_color: Vec3::ZERO,
         })
     }
@@ -96,20 +118,37 @@ impl Framebuffer {
     /// Sets every pixel to `color` and every depth to 1 (the far plane). Constant time per
     /// tile: the pixels are written when a draw first touches the tile.
     pub fn clear(&mut self, color: Vec3) {
-        self.cleared.fill(true);
+        for t in &mut self.tiles {
+            t.cleared = true;
+        }
         self.clear_color = color;
     }
 
-    /// Writes the clear values into one tile's storage (the deferred part of [`Framebuffer::clear`]).
-    pub(crate) fn materialize(color: &mut [Vec3], depth: &mut [f32], clear_color: Vec3) {
-        // Four 12-byte pixels = three 16-byte stores; `fill` stores 12 bytes at a time (3× slower).
-        let four = [clear_color; 4];
-        let mut chunks = color.chunks_exact_mut(4);
-        for c in &mut chunks {
-            c.copy_from_slice(&four);
+    /// Makes a tile's storage current before a worker rasterizes into it: depth always,
+    /// colour only when `read_color` (the draw reads colour back); otherwise unwritten
+    /// pixels keep reading as the clear colour through `state.written`.
+    pub(crate) fn prepare_tile(
+        state: &mut TileState,
+        color: &mut [Vec3],
+        depth: &mut [f32],
+        clear_color: Vec3,
+        read_color: bool,
+    ) {
+        if state.cleared {
+            depth.fill(1.0);
+            state.cleared = false;
+            state.written = [0; TILE as usize];
         }
-        chunks.into_remainder().fill(clear_color);
-        depth.fill(1.0);
+        if read_color && state.written != TileState::FULL {
+            for (row, bits) in color.chunks_exact_mut(TILE as usize).zip(&state.written) {
+                for (x, c) in row.iter_mut().enumerate() {
+                    if bits >> x & 1 == 0 {
+                        *c = clear_color;
+                    }
+                }
+            }
+            state.written = TileState::FULL;
+        }
     }
 
     #[inline]
@@ -118,44 +157,61 @@ impl Framebuffer {
         t as usize * TILE_PIXELS + ((y % TILE) * TILE + x % TILE) as usize
     }
 
+    /// Whether the colour stored at `offset` is current (else the pixel reads as the clear
+    /// colour).
     #[inline]
-    fn is_cleared(&self, offset: usize) -> bool {
-        self.cleared[offset / TILE_PIXELS]
+    fn color_current(&self, offset: usize) -> bool {
+        let t = &self.tiles[offset / TILE_PIXELS];
+        let p = offset % TILE_PIXELS;
+        !t.cleared && t.written[p / TILE as usize] >> (p % TILE as usize) & 1 != 0
     }
 
     /// Colour of pixel (x, y), row 0 at the top.
     pub fn pixel(&self, x: u32, y: u32) -> Vec3 {
         let o = self.offset(x, y);
-        if self.is_cleared(o) {
-            self.clear_color
-        } else {
+        if self.color_current(o) {
             self.color[o]
+        } else {
+            self.clear_color
         }
     }
 
     /// Depth of pixel (x, y).
     pub fn depth_at(&self, x: u32, y: u32) -> f32 {
         let o = self.offset(x, y);
-        if self.is_cleared(o) {
+        if self.tiles[o / TILE_PIXELS].cleared {
             1.0
         } else {
             self.depth[o]
         }
     }
 
-    /// Calls `f` with each row's pixels, left to right, one tile-wide run at a time (a
-    /// cleared tile yields its clear colour).
+    /// Calls `f` with each row's pixels, left to right, one tile-wide run at a time (pixels
+    /// not written since the clear yield the clear colour).
     fn for_each_row_run(&self, mut f: impl FnMut(&[Vec3])) {
         let cleared_run = [self.clear_color; TILE as usize];
+        let mut run = [self.clear_color; TILE as usize];
         for y in 0..self.height {
             for tx in 0..self.tiles_x {
                 let x0 = tx * TILE;
                 let n = (self.width - x0).min(TILE) as usize;
                 let start = self.offset(x0, y);
-                if self.is_cleared(start) {
+                let t = &self.tiles[start / TILE_PIXELS];
+                let bits = t.written[(y % TILE) as usize];
+                let stored = &self.color[start..start + n];
+                if t.cleared || bits == 0 {
                     f(&cleared_run[..n]);
+                } else if bits == u64::MAX {
+                    f(stored);
                 } else {
-                    f(&self.color[start..start + n]);
+                    for (x, (r, &c)) in run.iter_mut().zip(stored).enumerate() {
+                        *r = if bits >> x & 1 != 0 {
+                            c
+                        } else {
+                            self.clear_color
+                        };
+                    }
+                    f(&run[..n]);
                 }
             }
         }
@@ -203,11 +259,13 @@ mod tests {
         assert_eq!(fb.pixel(5, 0), c);
         assert_eq!(fb.depth_at(5, 0), 1.0);
         assert!(fb.to_rows().iter().all(|&p| p == c));
-        // A tile a draw touched is materialised and unmarked; its neighbour stays cleared.
+        // A tile a draw touched: depth filled, colour current only where written.
         let (color, depth) = (&mut fb.color[..TILE_PIXELS], &mut fb.depth[..TILE_PIXELS]);
-        Framebuffer::materialize(color, depth, c);
+        Framebuffer::prepare_tile(&mut fb.tiles[0], color, depth, c, false);
+        assert_eq!(fb.depth_at(5, 0), 1.0);
+        assert_eq!(fb.pixel(5, 0), c, "stale colour of an unwritten pixel");
         fb.color[1] = Vec3::X;
-        fb.cleared[0] = false;
+        fb.tiles[0].written[0] |= 1 << 1;
         assert_eq!(fb.pixel(1, 0), Vec3::X);
         assert_eq!(fb.pixel(0, 0), c);
         assert_eq!(fb.pixel(69, 2), c);
@@ -222,5 +280,10 @@ mod tests {
         };
         assert_eq!(fb.to_rgb8(false), img.to_rgb8(false));
         assert_eq!(fb.to_rgb8(true), img.to_rgb8(true));
+        // A draw that reads colour back gets the clear colour stored in unwritten pixels.
+        let (color, depth) = (&mut fb.color[..TILE_PIXELS], &mut fb.depth[..TILE_PIXELS]);
+        Framebuffer::prepare_tile(&mut fb.tiles[0], color, depth, c, true);
+        assert_eq!((fb.color[1], fb.color[5]), (Vec3::X, c));
+        assert_eq!(fb.to_rows(), img.pixels);
     }
 }

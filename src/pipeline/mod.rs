@@ -291,20 +291,21 @@ fn raster_pass<S: Shader>(
 ) {
     let tiles_x = fb.tiles_x() as i32;
     let t = TILE as i32;
-    let (cleared, clear_color) = (&fb.cleared, fb.clear_color);
-    let counts = par::for_each_active_chunk2(
+    let clear_color = fb.clear_color;
+    let read_color = state.blend == Blend::Add;
+    let counts = par::for_each_active_chunk(
         &mut fb.color,
         &mut fb.depth,
+        &mut fb.tiles,
         framebuffer::TILE_PIXELS,
         |i| front.iter().any(|ch| !ch.bins.lists[i].is_empty()),
         raster::TileScratch::default,
-        |scratch, i, color, depth| {
-            if cleared[i] {
-                Framebuffer::materialize(color, depth, clear_color);
-            }
+        |scratch, i, color, depth, tile| {
+            Framebuffer::prepare_tile(tile, color, depth, clear_color, read_color);
             let mut target = TileTarget {
                 color,
                 depth,
+                written: &mut tile.written,
                 origin: [(i as i32 % tiles_x) * t, (i as i32 / tiles_x) * t],
             };
             let mut kept = 0;
@@ -314,7 +315,7 @@ fn raster_pass<S: Shader>(
                     kept += raster::rasterize(shader, tri, &mut target, state, scratch);
                 }
             }
-            let shaded = if state.blend == Blend::Replace {
+            let shaded = if S::DEFERRED && state.blend == Blend::Replace {
                 raster::resolve(shader, &mut target, scratch)
             } else {
                 kept
@@ -322,10 +323,9 @@ fn raster_pass<S: Shader>(
             (kept, shaded)
         },
     );
-    for &(i, (kept, shaded)) in &counts {
+    for &(_, (kept, shaded)) in &counts {
         stats.fragments_shaded += kept;
         stats.pixels_shaded += shaded;
-        fb.cleared[i] = false;
     }
 }
 

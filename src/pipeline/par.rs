@@ -30,13 +30,15 @@ pub fn map_into<T: Send, F: Fn(usize) -> T + Sync + Send>(n: usize, out: &mut Ve
     }
 }
 
-/// For each `i` with `active(i)`, calls `f(state, i, a_chunk, b_chunk)` on the i-th pair of
-/// equally sized chunks of `a` and `b`, with per-worker state: `init()` runs once per worker
+/// For each `i` with `active(i)`, calls `f(state, i, a_chunk, b_chunk, &mut c[i])` on the
+/// i-th pair of equally sized chunks of `a` and `b` and the i-th item of `c`, with per-worker
+/// state: `init()` runs once per worker
 /// (rayon's `map_init`). Only the active chunks are split among the workers, so work that
 /// touches a few chunks still spreads over all threads. Results in increasing `i`.
-pub fn for_each_active_chunk2<A, B, R, T, P, I, F>(
+pub fn for_each_active_chunk<A, B, C, R, T, P, I, F>(
     a: &mut [A],
     b: &mut [B],
+    c: &mut [C],
     chunk: usize,
     active: P,
     init: I,
@@ -45,29 +47,31 @@ pub fn for_each_active_chunk2<A, B, R, T, P, I, F>(
 where
     A: Send,
     B: Send,
+    C: Send,
     R: Send,
     P: Fn(usize) -> bool,
     I: Fn() -> T + Sync + Send,
-    F: Fn(&mut T, usize, &mut [A], &mut [B]) -> R + Sync + Send,
+    F: Fn(&mut T, usize, &mut [A], &mut [B], &mut C) -> R + Sync + Send,
 {
-    let work: Vec<(usize, &mut [A], &mut [B])> = a
+    let work: Vec<(usize, &mut [A], &mut [B], &mut C)> = a
         .chunks_mut(chunk)
         .zip(b.chunks_mut(chunk))
+        .zip(c.iter_mut())
         .enumerate()
         .filter(|(i, _)| active(*i))
-        .map(|(i, (a, b))| (i, a, b))
+        .map(|(i, ((a, b), c))| (i, a, b, c))
         .collect();
     #[cfg(feature = "parallel")]
     {
         work.into_par_iter()
-            .map_init(init, |t, (i, a, b)| (i, f(t, i, a, b)))
+            .map_init(init, |t, (i, a, b, c)| (i, f(t, i, a, b, c)))
             .collect()
     }
     #[cfg(not(feature = "parallel"))]
     {
         let mut t = init();
         work.into_iter()
-            .map(|(i, a, b)| (i, f(&mut t, i, a, b)))
+            .map(|(i, a, b, c)| (i, f(&mut t, i, a, b, c)))
             .collect()
     }
 }

@@ -59,6 +59,9 @@ pub struct TileTarget<'a> {
     pub color: &'a mut [Vec3],
     /// Depth, 64×64 row-major.
     pub depth: &'a mut [f32],
+    /// Bit `x` of row `y` set once pixel (x, y) has been written (see
+    /// [`super::Framebuffer`]'s fast clear): every colour write sets its bit.
+    pub written: &'a mut [u64; TILE as usize],
     /// Pixel coordinates of the tile's top-left corner.
     pub origin: [i32; 2],
 }
@@ -123,7 +126,7 @@ pub fn rasterize<S: Shader>(
     }
     scratch.prepare(&tri.face);
     let rs = RowSteps::new(tri);
-    let deferred = state.blend == Blend::Replace;
+    let deferred = S::DEFERRED && state.blend == Blend::Replace;
     let mut kept = 0;
     // Blocks aligned to the tile grid.
     let mut by = oy + ((y0 - oy) / BLOCK) * BLOCK;
@@ -296,25 +299,33 @@ fn block<S: Shader, const FULL: bool, const DEFER: bool>(
             store::<S>(tri, scratch, &l, keep, pass, idx);
             scratch.pending[(py - oy) as usize] |= (pass as u64) << col;
         } else {
-            let (l, z) = (l.map(|v| v.to_array()), z.to_array());
+            // Shade now: the LANES fragments of this row in one `fragments` call.
+            tile.written[(py - oy) as usize] |= (pass as u64) << col;
+            let keep = lane_mask(pass);
+            if state.depth_write {
+                *depth = keep.select(z, stored).to_array();
+            }
+            let n = S::Varyings::COMPONENTS;
+            let mut comps = [[0.0; LANES]; MAX_COMPONENTS];
+            interpolate(tri, &l, &mut comps[..n]);
+            let (vars, faces) = (Lanes::new(&comps[..n]), &[tri.face; LANES]);
+            let color: &mut [Vec3; LANES] = (&mut tile.color[idx..idx + LANES]).try_into().unwrap();
+            if pass == 0xFF && state.blend == Blend::Replace {
+                shader.fragments(vars, faces, pass, color);
+                kept += LANES as u64;
+                continue;
+            }
+            let mut out = [Vec3::ZERO; LANES];
+            shader.fragments(vars, faces, pass, &mut out);
             let mut bits = pass;
             while bits != 0 {
                 let lane = bits.trailing_zeros() as usize;
                 bits &= bits - 1;
-                if state.depth_write {
-                    depth[lane] = z[lane];
+                if state.blend == Blend::Add {
+                    color[lane] += out[lane];
+                } else {
+                    color[lane] = out[lane];
                 }
-                let q = [
-                    l[0][lane] * tri.inv_w[0],
-                    l[1][lane] * tri.inv_w[1],
-                    l[2][lane] * tri.inv_w[2],
-                ];
-                let s = 1.0 / (q[0] + q[1] + q[2]);
-                let var = S::Varyings::weighted(
-                    [&tri.var[0], &tri.var[1], &tri.var[2]],
-                    [q[0] * s, q[1] * s, q[2] * s],
-                );
-                tile.color[idx + lane] += shader.fragment(&var, &tri.face);
             }
         }
         kept += pass.count_ones() as u64;
@@ -333,22 +344,13 @@ fn store<S: Shader>(
     pass: u8,
     idx: usize,
 ) {
-    // Perspective-correct weights: interpolate attribute/w and 1/w linearly in screen space,
-    // then divide (Heckbert & Moreton 1991): w_k = (l_k/w_k) / Σ_j (l_j/w_j).
-    let q: [F8; 3] = std::array::from_fn(|k| l[k] * F8::splat(tri.inv_w[k]));
-    let s = F8::ONE / (q[0] + q[1] + q[2]);
-    let w = q.map(|q| q * s);
     let n = S::Varyings::COMPONENTS;
     let group = idx / LANES;
     let out = &mut scratch.soa[group * n..group * n + n];
-    for (c, dst) in out.iter_mut().enumerate() {
-        let v = [
-            tri.var[0].component(c),
-            tri.var[1].component(c),
-            tri.var[2].component(c),
-        ];
-        let x = F8::splat(v[0]) * w[0] + F8::splat(v[1]) * w[1] + F8::splat(v[2]) * w[2];
-        *dst = keep.select(x, F8::new(*dst)).to_array();
+    let mut comps = [[0.0; LANES]; MAX_COMPONENTS];
+    interpolate(tri, l, &mut comps[..n]);
+    for (dst, c) in out.iter_mut().zip(&comps) {
+        *dst = keep.select(F8::new(*c), F8::new(*dst)).to_array();
     }
     if std::mem::size_of::<S::Face>() != 0 {
         let mut bits = pass;
@@ -357,6 +359,26 @@ fn store<S: Shader>(
             bits &= bits - 1;
             scratch.faces[idx + lane] = tri.face;
         }
+    }
+}
+
+/// The perspective-correct varyings of one block row, component by component, from its
+/// screen-space barycentric weights `l`.
+#[inline(always)]
+fn interpolate<V: Varyings, F>(tri: &Triangle<V, F>, l: &[F8; 3], out: &mut [[f32; LANES]]) {
+    // Interpolate attribute/w and 1/w linearly in screen space, then divide (Heckbert &
+    // Moreton 1991): w_k = (l_k/w_k) / Σ_j (l_j/w_j).
+    let q: [F8; 3] = std::array::from_fn(|k| l[k] * F8::splat(tri.inv_w[k]));
+    let s = F8::ONE / (q[0] + q[1] + q[2]);
+    let w = q.map(|q| q * s);
+    for (c, dst) in out.iter_mut().enumerate() {
+        let v = [
+            tri.var[0].component(c),
+            tri.var[1].component(c),
+            tri.var[2].component(c),
+        ];
+        let x = F8::splat(v[0]) * w[0] + F8::splat(v[1]) * w[1] + F8::splat(v[2]) * w[2];
+        *dst = x.to_array();
     }
 }
 
@@ -374,6 +396,7 @@ pub fn resolve<S: Shader>(
         if bits == 0 {
             continue;
         }
+        tile.written[y] |= bits;
         for g in 0..(TILE as usize / LANES) {
             let mask = (bits >> (g * LANES)) as u8;
             if mask == 0 {

@@ -170,6 +170,8 @@ impl<'a> PhongShader<'a> {
 impl Shader for FlatShader<'_> {
     type Varyings = ();
     type Face = Vec3;
+    /// The face colour is the fragment's colour: nothing to defer.
+    const DEFERRED: bool = false;
 
     #[inline(always)]
     fn vertex(&self, i: u32) -> (Vec4, ()) {
@@ -202,6 +204,8 @@ impl Shader for FlatShader<'_> {
 impl Shader for GouraudShader<'_> {
     type Varyings = Vec3;
     type Face = ();
+    /// The interpolated colour is the fragment's colour: nothing to defer.
+    const DEFERRED: bool = false;
 
     #[inline(always)]
     fn vertex(&self, i: u32) -> (Vec4, Vec3) {

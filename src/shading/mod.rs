@@ -30,6 +30,13 @@ pub trait Shader: Sync {
     type Varyings: Varyings;
     /// A value computed once per face and handed unchanged to each of its fragments.
     type Face: Copy + Send + Sync + 'static;
+    /// `true` (the default): fragments wait until the tile's visibility is resolved, so each
+    /// pixel is shaded once, for its nearest fragment — right when shading costs more than
+    /// keeping the varyings. `false`: each fragment that passes the depth test is shaded at
+    /// once — right when shading is as cheap as storing them (Gouraud's colour, a flat
+    /// face value). The image is the same either way as long as `fragments` computes each
+    /// lane from that lane's inputs alone.
+    const DEFERRED: bool = true;
 
     /// Clip-space position and varyings of vertex `index`.
     fn vertex(&self, index: u32) -> (Vec4, Self::Varyings);
