@@ -10,6 +10,7 @@ use illume::pipeline::bin::{bin, Bins};
 use illume::pipeline::setup::{setup_projected, CullMode, Setup};
 use illume::pipeline::{raster, vertex, Framebuffer, RasterState, TileTarget, TILE};
 use illume::shading::{PhongShader, SurfaceInputs};
+use illume::simd;
 use illume::Scene;
 
 fn stages(c: &mut Criterion) {
@@ -74,13 +75,41 @@ fn stages(c: &mut Criterion) {
     let mut depth = vec![1.0f32; 4096];
     let mut written = [0u64; TILE as usize];
     let mut scratch = raster::TileScratch::default();
+    // One tile's triangles, rasterized and resolved with the instruction set `draw` uses.
+    struct Tile<'a, S: illume::Shader> {
+        shader: &'a S,
+        tris: &'a [illume::pipeline::setup::Triangle<S::Varyings, S::Face>],
+        list: &'a [u32],
+        target: TileTarget<'a>,
+        state: &'a RasterState,
+        scratch: &'a mut raster::TileScratch<S::Varyings, S::Face>,
+    }
+    impl<S: illume::Shader> simd::Kernel for Tile<'_, S> {
+        type Output = u64;
+        #[inline(always)]
+        fn run<A: simd::Isa>(mut self, isa: A) -> u64 {
+            let mut frags = 0;
+            for &k in self.list {
+                let tri = &self.tris[k as usize];
+                frags += raster::rasterize(
+                    isa,
+                    self.shader,
+                    tri,
+                    &mut self.target,
+                    self.state,
+                    self.scratch,
+                );
+            }
+            frags + raster::resolve(self.shader, &mut self.target, self.scratch)
+        }
+    }
     g.bench_function("raster+shade", |b| {
         b.iter(|| {
             let mut frags = 0;
             for (i, list) in bins.lists.iter().enumerate() {
                 depth.fill(1.0);
                 let t = TILE as i32;
-                let mut target = TileTarget {
+                let target = TileTarget {
                     color: &mut color,
                     depth: &mut depth,
                     written: &mut written,
@@ -89,11 +118,14 @@ fn stages(c: &mut Criterion) {
                         (i as i32 / fb.tiles_x() as i32) * t,
                     ],
                 };
-                for &k in list {
-                    let tri = &tris[k as usize];
-                    frags += raster::rasterize(&shader, tri, &mut target, &state, &mut scratch);
-                }
-                frags += raster::resolve(&shader, &mut target, &mut scratch);
+                frags += simd::dispatch(Tile {
+                    shader: &shader,
+                    tris: &tris,
+                    list,
+                    target,
+                    state: &state,
+                    scratch: &mut scratch,
+                });
             }
             frags
         })

@@ -19,7 +19,8 @@
 //! # let _ = Frequency::Phong;
 //! ```
 #![warn(missing_docs)]
-#![forbid(unsafe_code)]
+// `unsafe` only in `simd::avx2`: AVX2 intrinsics behind a token that proves the CPU has AVX2.
+#![deny(unsafe_code)]
 
 pub mod brdf;
 pub mod error;
@@ -34,6 +35,7 @@ pub mod reference;
 pub mod render;
 pub mod scene;
 pub mod shading;
+pub mod simd;
 #[cfg(feature = "tools")]
 pub mod sweep;
 #[cfg(feature = "web")]

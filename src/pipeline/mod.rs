@@ -25,6 +25,7 @@ pub use setup::{CullMode, SUBPIXEL_BITS};
 use std::any::Any;
 
 use crate::shading::Shader;
+use crate::simd;
 use clip::{clip_triangle, MAX_CLIPPED};
 use setup::{setup, setup_projected, Setup, Triangle};
 use vertex::{ClipVertex, NO_SCREEN};
@@ -302,30 +303,65 @@ fn raster_pass<S: Shader>(
         raster::TileScratch::default,
         |scratch, i, color, depth, tile| {
             Framebuffer::prepare_tile(tile, color, depth, clear_color, read_color);
-            let mut target = TileTarget {
+            let target = TileTarget {
                 color,
                 depth,
                 written: &mut tile.written,
                 origin: [(i as i32 % tiles_x) * t, (i as i32 / tiles_x) * t],
             };
-            let mut kept = 0;
-            for ch in front {
-                for &k in &ch.bins.lists[i] {
-                    let tri = &ch.tris[k as usize];
-                    kept += raster::rasterize(shader, tri, &mut target, state, scratch);
-                }
-            }
-            let shaded = if S::DEFERRED && state.blend == Blend::Replace {
-                raster::resolve(shader, &mut target, scratch)
-            } else {
-                kept
-            };
-            (kept, shaded)
+            simd::dispatch(TileKernel {
+                shader,
+                front,
+                tile: i,
+                target,
+                state,
+                scratch,
+            })
         },
     );
     for &(_, (kept, shaded)) in &counts {
         stats.fragments_shaded += kept;
         stats.pixels_shaded += shaded;
+    }
+}
+
+/// One tile's raster and resolve, compiled per instruction set ([`simd::dispatch`]).
+struct TileKernel<'a, 'b, S: Shader> {
+    shader: &'a S,
+    front: &'a [Chunk<S::Varyings, S::Face>],
+    tile: usize,
+    target: TileTarget<'b>,
+    state: &'a RasterState,
+    scratch: &'a mut raster::TileScratch<S::Varyings, S::Face>,
+}
+
+impl<S: Shader> simd::Kernel for TileKernel<'_, '_, S> {
+    /// Fragments kept, pixels shaded.
+    type Output = (u64, u64);
+
+    #[inline(always)]
+    fn run<A: simd::Isa>(self, isa: A) -> (u64, u64) {
+        let TileKernel {
+            shader,
+            front,
+            tile,
+            mut target,
+            state,
+            scratch,
+        } = self;
+        let mut kept = 0;
+        for ch in front {
+            for &k in &ch.bins.lists[tile] {
+                let tri = &ch.tris[k as usize];
+                kept += raster::rasterize(isa, shader, tri, &mut target, state, scratch);
+            }
+        }
+        let shaded = if S::DEFERRED && state.blend == Blend::Replace {
+            raster::resolve(shader, &mut target, scratch)
+        } else {
+            kept
+        };
+        (kept, shaded)
     }
 }
 

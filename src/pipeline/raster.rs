@@ -13,8 +13,7 @@ use super::framebuffer::{TILE, TILE_PIXELS};
 use super::setup::{Triangle, HALF, ONE};
 use crate::shading::{Lanes, Shader, Varyings, LANES, MAX_COMPONENTS};
 
-type F8 = wide::f32x8;
-type I8 = wide::i32x8;
+use crate::simd::{Float, Int, Isa, Mask};
 
 /// Block edge for whole-block accept/reject; one block row is one batch of [`LANES`] pixels.
 pub const BLOCK: i32 = LANES as i32;
@@ -104,8 +103,9 @@ impl<V: Varyings, F: Copy> TileScratch<V, F> {
 /// Rasterizes `tri` into the tile; returns the number of fragments that passed the depth
 /// test. With [`Blend::Replace`] their shading waits for [`resolve`]; with [`Blend::Add`]
 /// every fragment is shaded and added at once.
-#[inline]
-pub fn rasterize<S: Shader>(
+#[inline(always)]
+pub fn rasterize<S: Shader, A: Isa>(
+    isa: A,
     shader: &S,
     tri: &Triangle<S::Varyings, S::Face>,
     tile: &mut TileTarget<'_>,
@@ -125,7 +125,7 @@ pub fn rasterize<S: Shader>(
         assert!(<S::Varyings as Varyings>::COMPONENTS <= MAX_COMPONENTS);
     }
     scratch.prepare(&tri.face);
-    let rs = RowSteps::new(tri);
+    let rs = RowSteps::new(isa, tri);
     let deferred = S::DEFERRED && state.blend == Blend::Replace;
     let mut kept = 0;
     // Blocks aligned to the tile grid.
@@ -145,16 +145,17 @@ pub fn rasterize<S: Shader>(
             match (classify(tri, px0, py0, px1, py1), deferred) {
                 (Coverage::Outside, _) => {}
                 (Coverage::Inside, true) => {
-                    kept += block::<S, true, true>(shader, tri, tile, state, scratch, &rs, rect)
+                    kept += block::<S, A, true, true>(shader, tri, tile, state, scratch, &rs, rect)
                 }
                 (Coverage::Partial, true) => {
-                    kept += block::<S, false, true>(shader, tri, tile, state, scratch, &rs, rect)
+                    kept += block::<S, A, false, true>(shader, tri, tile, state, scratch, &rs, rect)
                 }
                 (Coverage::Inside, false) => {
-                    kept += block::<S, true, false>(shader, tri, tile, state, scratch, &rs, rect)
+                    kept += block::<S, A, true, false>(shader, tri, tile, state, scratch, &rs, rect)
                 }
                 (Coverage::Partial, false) => {
-                    kept += block::<S, false, false>(shader, tri, tile, state, scratch, &rs, rect)
+                    kept +=
+                        block::<S, A, false, false>(shader, tri, tile, state, scratch, &rs, rect)
                 }
             }
             bx += BLOCK;
@@ -166,7 +167,9 @@ pub fn rasterize<S: Shader>(
 
 /// A triangle's per-lane constants along a block row, the same for every block.
 #[derive(Clone, Copy)]
-struct RowSteps {
+struct RowSteps<A: Isa> {
+    /// The instruction set the block rows run on.
+    isa: A,
     /// ∂E_i/∂x per pixel.
     steps: [i64; 3],
     bias: [i64; 3],
@@ -174,24 +177,27 @@ struct RowSteps {
     /// edge test runs in i64 lane by lane.
     narrow: bool,
     /// lane·step_i.
-    lane_steps: [I8; 3],
+    lane_steps: [A::I; 3],
     /// lane·∂l_i/∂x: the barycentric weights l_i = E_i / (2·area) along a row.
-    dl: [F8; 3],
+    dl: [A::F; 3],
     /// z at the vertices.
-    tz: [F8; 3],
+    tz: [A::F; 3],
 }
 
-impl RowSteps {
+impl<A: Isa> RowSteps<A> {
     #[inline(always)]
-    fn new<V, F>(tri: &Triangle<V, F>) -> Self {
+    fn new<V, F>(isa: A, tri: &Triangle<V, F>) -> Self {
+        let lane_i = isa.load_i([0, 1, 2, 3, 4, 5, 6, 7]);
+        let lane_f = isa.load([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
         let steps = tri.edges.map(|e| e.a * ONE);
         RowSteps {
+            isa,
             steps,
             bias: tri.edges.map(|e| e.bias),
             narrow: steps.iter().all(|s| s.abs() < MAX_I32_STEP),
-            lane_steps: steps.map(|s| I8::splat(s as i32) * LANE_I),
-            dl: steps.map(|s| F8::splat(s as f32 * tri.inv_area) * LANE_F),
-            tz: tri.z.map(F8::splat),
+            lane_steps: steps.map(|s| isa.splat_i(s as i32) * lane_i),
+            dl: steps.map(|s| isa.splat(s as f32 * tri.inv_area) * lane_f),
+            tz: tri.z.map(|z| isa.splat(z)),
         }
     }
 }
@@ -207,37 +213,27 @@ struct Rect {
     lanes: u8,
 }
 
-/// The lane index of each lane.
-const LANE_F: F8 = F8::new([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
-const LANE_I: I8 = I8::new([0, 1, 2, 3, 4, 5, 6, 7]);
-/// Bit `i` in lane `i`.
-const LANE_BIT: I8 = I8::new([1, 2, 4, 8, 16, 32, 64, 128]);
 /// Largest |∂E/∂x| per pixel for which a block row's edge values fit the i32 fast path:
 /// 7·step < 2³⁰, so (clamped base) + lane·step stays inside i32.
 const MAX_I32_STEP: i64 = (1 << 30) / 8;
-
-/// The lanes whose bit is set in `bits`, as an all-ones/all-zeros f32 mask.
-#[inline(always)]
-fn lane_mask(bits: u8) -> F8 {
-    bytemuck::cast((I8::splat(bits as i32) & LANE_BIT).simd_eq(LANE_BIT))
-}
 
 /// One block, a row of [`LANES`] pixels at a time. `FULL`: the block is inside all three
 /// edges, so the edge test is skipped. `DEFER`: store fragments for [`resolve`] instead of
 /// shading and adding them here.
 #[inline(always)]
-fn block<S: Shader, const FULL: bool, const DEFER: bool>(
+fn block<S: Shader, A: Isa, const FULL: bool, const DEFER: bool>(
     shader: &S,
     tri: &Triangle<S::Varyings, S::Face>,
     tile: &mut TileTarget<'_>,
     state: &RasterState,
     scratch: &mut TileScratch<S::Varyings, S::Face>,
-    rs: &RowSteps,
+    rs: &RowSteps<A>,
     rect: Rect,
 ) -> u64 {
     let [ox, oy] = tile.origin;
     let sx = rect.bx as i64 * ONE + HALF;
     let RowSteps {
+        isa,
         steps,
         bias,
         narrow,
@@ -252,14 +248,14 @@ fn block<S: Shader, const FULL: bool, const DEFER: bool>(
         let mut cover = rect.lanes;
         if !FULL {
             let m = if narrow {
-                let mut inside = I8::splat(-1);
+                let mut inside = isa.mask(0xFF);
                 for k in 0..3 {
                     // Covered when E_k − bias_k ≥ 0. Clamping to ±2³⁰ keeps every sign,
                     // since the row varies by less than 2³⁰.
                     let e0 = (base[k] - bias[k]).clamp(-(1 << 30), 1 << 30) as i32;
-                    inside &= (I8::splat(e0) + lane_steps[k]).simd_gt(I8::splat(-1));
+                    inside &= (isa.splat_i(e0) + lane_steps[k]).simd_gt(isa.splat_i(-1));
                 }
-                inside.to_bitmask() as u8
+                inside.to_bitmask()
             } else {
                 let mut m = 0u8;
                 for lane in 0..LANES {
@@ -276,15 +272,16 @@ fn block<S: Shader, const FULL: bool, const DEFER: bool>(
                 continue;
             }
         }
-        let l: [F8; 3] = std::array::from_fn(|k| F8::splat(base[k] as f32 * tri.inv_area) + dl[k]);
+        let l: [A::F; 3] =
+            std::array::from_fn(|k| isa.splat(base[k] as f32 * tri.inv_area) + dl[k]);
         let z = l[0] * tz[0] + l[1] * tz[1] + l[2] * tz[2];
         let row = ((py - oy) * TILE as i32) as usize;
         let col = (rect.bx - ox) as usize;
         let idx = row + col;
         let depth: &mut [f32; LANES] = (&mut tile.depth[idx..idx + LANES]).try_into().unwrap();
-        let stored = F8::new(*depth);
+        let stored = isa.load(*depth);
         let pass = if state.depth_test {
-            cover & z.simd_lt(stored).to_bitmask() as u8
+            cover & z.simd_lt(stored).to_bitmask()
         } else {
             cover
         };
@@ -292,22 +289,22 @@ fn block<S: Shader, const FULL: bool, const DEFER: bool>(
             continue;
         }
         if DEFER {
-            let keep = lane_mask(pass);
+            let keep = isa.mask(pass);
             if state.depth_write {
                 *depth = keep.select(z, stored).to_array();
             }
-            store::<S>(tri, scratch, &l, keep, pass, idx);
+            store::<S, A>(isa, tri, scratch, &l, keep, pass, idx);
             scratch.pending[(py - oy) as usize] |= (pass as u64) << col;
         } else {
             // Shade now: the LANES fragments of this row in one `fragments` call.
             tile.written[(py - oy) as usize] |= (pass as u64) << col;
-            let keep = lane_mask(pass);
+            let keep = isa.mask(pass);
             if state.depth_write {
                 *depth = keep.select(z, stored).to_array();
             }
             let n = S::Varyings::COMPONENTS;
             let mut comps = [[0.0; LANES]; MAX_COMPONENTS];
-            interpolate(tri, &l, &mut comps[..n]);
+            interpolate(isa, tri, &l, &mut comps[..n]);
             let (vars, faces) = (Lanes::new(&comps[..n]), &[tri.face; LANES]);
             let color: &mut [Vec3; LANES] = (&mut tile.color[idx..idx + LANES]).try_into().unwrap();
             if pass == 0xFF && state.blend == Blend::Replace {
@@ -336,11 +333,12 @@ fn block<S: Shader, const FULL: bool, const DEFER: bool>(
 /// Keeps the fragments of one block row that passed the depth test (`keep`, `pass`): their
 /// perspective-correct varyings, all [`LANES`] at once, component by component.
 #[inline(always)]
-fn store<S: Shader>(
+fn store<S: Shader, A: Isa>(
+    isa: A,
     tri: &Triangle<S::Varyings, S::Face>,
     scratch: &mut TileScratch<S::Varyings, S::Face>,
-    l: &[F8; 3],
-    keep: F8,
+    l: &[A::F; 3],
+    keep: A::M,
     pass: u8,
     idx: usize,
 ) {
@@ -348,9 +346,9 @@ fn store<S: Shader>(
     let group = idx / LANES;
     let out = &mut scratch.soa[group * n..group * n + n];
     let mut comps = [[0.0; LANES]; MAX_COMPONENTS];
-    interpolate(tri, l, &mut comps[..n]);
+    interpolate(isa, tri, l, &mut comps[..n]);
     for (dst, c) in out.iter_mut().zip(&comps) {
-        *dst = keep.select(F8::new(*c), F8::new(*dst)).to_array();
+        *dst = keep.select(isa.load(*c), isa.load(*dst)).to_array();
     }
     if std::mem::size_of::<S::Face>() != 0 {
         let mut bits = pass;
@@ -365,11 +363,16 @@ fn store<S: Shader>(
 /// The perspective-correct varyings of one block row, component by component, from its
 /// screen-space barycentric weights `l`.
 #[inline(always)]
-fn interpolate<V: Varyings, F>(tri: &Triangle<V, F>, l: &[F8; 3], out: &mut [[f32; LANES]]) {
+fn interpolate<A: Isa, V: Varyings, F>(
+    isa: A,
+    tri: &Triangle<V, F>,
+    l: &[A::F; 3],
+    out: &mut [[f32; LANES]],
+) {
     // Interpolate attribute/w and 1/w linearly in screen space, then divide (Heckbert &
     // Moreton 1991): w_k = (l_k/w_k) / Σ_j (l_j/w_j).
-    let q: [F8; 3] = std::array::from_fn(|k| l[k] * F8::splat(tri.inv_w[k]));
-    let s = F8::ONE / (q[0] + q[1] + q[2]);
+    let q: [A::F; 3] = std::array::from_fn(|k| l[k] * isa.splat(tri.inv_w[k]));
+    let s = isa.splat(1.0) / (q[0] + q[1] + q[2]);
     let w = q.map(|q| q * s);
     for (c, dst) in out.iter_mut().enumerate() {
         let v = [
@@ -377,14 +380,14 @@ fn interpolate<V: Varyings, F>(tri: &Triangle<V, F>, l: &[F8; 3], out: &mut [[f3
             tri.var[1].component(c),
             tri.var[2].component(c),
         ];
-        let x = F8::splat(v[0]) * w[0] + F8::splat(v[1]) * w[1] + F8::splat(v[2]) * w[2];
+        let x = isa.splat(v[0]) * w[0] + isa.splat(v[1]) * w[1] + isa.splat(v[2]) * w[2];
         *dst = x.to_array();
     }
 }
 
 /// Shades every pixel of the tile that holds a fragment from [`rasterize`] and clears the
 /// pending set; returns the number of pixels shaded.
-#[inline]
+#[inline(always)]
 pub fn resolve<S: Shader>(
     shader: &S,
     tile: &mut TileTarget<'_>,

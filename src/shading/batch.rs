@@ -15,9 +15,9 @@ use crate::brdf::{Material, Reflection};
 use crate::illumination::{shade, unit_or_zero};
 use crate::light::{Attenuation, Light, Lighting, MIN_DISTANCE};
 use crate::scene::{Camera, Projection};
+use crate::simd::{self, Float, Isa, Mask};
 
 type L = [f32; LANES];
-type F8 = wide::f32x8;
 
 /// Specular lobe of the plan.
 #[derive(Clone, Copy, Debug)]
@@ -144,10 +144,75 @@ impl BatchPlan {
         mask: u8,
         out: &mut [Vec3; LANES],
     ) {
-        let zero = F8::ZERO;
-        let one = F8::ONE;
-        let p = p.map(|c| F8::new(*c));
-        let n = n.map(|c| F8::new(*c));
+        simd::dispatch(ShadeKernel {
+            plan: self,
+            material,
+            lighting,
+            camera,
+            p,
+            n,
+            mask,
+            out,
+        })
+    }
+}
+
+/// `a·b` lane by lane, summed in glam's order.
+#[inline(always)]
+fn dot<F: Float>(a: [F; 3], b: [F; 3]) -> F {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// [`Attenuation::factor`], lane by lane.
+#[inline(always)]
+fn attenuation_factor<A: Isa>(isa: A, a: Attenuation, d: A::F) -> A::F {
+    let (zero, one) = (isa.splat(0.0), isa.splat(1.0));
+    match a {
+        Attenuation::None => one,
+        Attenuation::Polynomial { c1, c2, c3 } => {
+            let denom = isa.splat(c1) + isa.splat(c2) * d + isa.splat(c3) * d * d;
+            let near = denom.simd_ge(zero).select(one, zero);
+            denom.simd_gt(one).select(one / denom, near)
+        }
+        Attenuation::InverseSquare => {
+            let d = d.max(isa.splat(MIN_DISTANCE));
+            one / (d * d)
+        }
+    }
+}
+
+/// [`BatchPlan::shade`]'s arguments, for [`simd::dispatch`].
+struct ShadeKernel<'a> {
+    plan: &'a BatchPlan,
+    material: &'a Material,
+    lighting: &'a Lighting,
+    camera: &'a Camera,
+    p: [&'a L; 3],
+    n: [&'a L; 3],
+    mask: u8,
+    out: &'a mut [Vec3; LANES],
+}
+
+impl simd::Kernel for ShadeKernel<'_> {
+    type Output = ();
+
+    /// [`BatchPlan::shade`] with the vectors of `isa`.
+    #[inline(always)]
+    fn run<A: Isa>(self, isa: A) {
+        let ShadeKernel {
+            plan,
+            material,
+            lighting,
+            camera,
+            p,
+            n,
+            mask,
+            out,
+        } = self;
+        let zero = isa.splat(0.0);
+        let one = isa.splat(1.0);
+        let p = p.map(|c| isa.load(*c));
+        let n = n.map(|c| isa.load(*c));
         // N normalised as glam's `try_normalize` does; invalid lanes get the ambient term only.
         let rcp = one / dot(n, n).sqrt();
         let n_ok = rcp.is_finite() & rcp.simd_gt(zero);
@@ -156,38 +221,38 @@ impl BatchPlan {
         // V toward the eye, normalised as `Camera::view_dir` + `unit_or_zero` do; a lane where
         // that takes a rare branch (|V| under- or overflows, or is not unit after one
         // normalisation) goes to the scalar path.
-        let has_spec = !matches!(self.lobe, Lobe::None);
-        let (v, odd) = match self.ortho_v {
+        let has_spec = !matches!(plan.lobe, Lobe::None);
+        let (v, odd) = match plan.ortho_v {
             // Lambert never reads V.
             _ if !has_spec => ([zero; 3], 0),
             Some(ov) => (
-                [F8::splat(ov.x), F8::splat(ov.y), F8::splat(ov.z)],
+                [isa.splat(ov.x), isa.splat(ov.y), isa.splat(ov.z)],
                 if ov == Vec3::ZERO { 0xFF } else { 0 },
             ),
             None => {
                 let d = [
-                    F8::splat(self.eye.x) - p[0],
-                    F8::splat(self.eye.y) - p[1],
-                    F8::splat(self.eye.z) - p[2],
+                    isa.splat(plan.eye.x) - p[0],
+                    isa.splat(plan.eye.y) - p[1],
+                    isa.splat(plan.eye.z) - p[2],
                 ];
                 let rcp = one / dot(d, d).sqrt();
                 let ok = rcp.is_finite() & rcp.simd_gt(zero);
                 let v = d.map(|c| c * rcp);
-                let unit = (dot(v, v) - one).abs().simd_le(F8::splat(1e-6));
-                (v, !(ok & unit).to_bitmask() as u8)
+                let unit = (dot(v, v) - one).abs().simd_le(isa.splat(1e-6));
+                (v, !(ok & unit).to_bitmask())
             }
         };
         // Σ starts from the ambient term Ia·ka, as in the scalar path.
         let mut acc = [
-            F8::splat(self.ambient.x),
-            F8::splat(self.ambient.y),
-            F8::splat(self.ambient.z),
+            isa.splat(plan.ambient.x),
+            isa.splat(plan.ambient.y),
+            isa.splat(plan.ambient.z),
         ];
-        let phong = matches!(self.lobe, Lobe::Phong);
-        for light in &self.lights {
+        let phong = matches!(plan.lobe, Lobe::Phong);
+        for light in &plan.lights {
             let (l, f, intensity) = match *light {
                 BatchLight::Directional { l, intensity } => (
-                    [F8::splat(l.x), F8::splat(l.y), F8::splat(l.z)],
+                    [isa.splat(l.x), isa.splat(l.y), isa.splat(l.z)],
                     one,
                     intensity,
                 ),
@@ -198,9 +263,9 @@ impl BatchPlan {
                 } => {
                     // `light::toward`: L = (P_light − p)/d, none when d is 0 or not finite.
                     let to = [
-                        F8::splat(position.x) - p[0],
-                        F8::splat(position.y) - p[1],
-                        F8::splat(position.z) - p[2],
+                        isa.splat(position.x) - p[0],
+                        isa.splat(position.y) - p[1],
+                        isa.splat(position.z) - p[2],
                     ];
                     let d = dot(to, to).sqrt();
                     let l = to.map(|c| c / d);
@@ -209,17 +274,17 @@ impl BatchPlan {
                         & l[0].is_finite()
                         & l[1].is_finite()
                         & l[2].is_finite();
-                    let f = ok.select(attenuation_factor(attenuation, d), zero);
+                    let f = ok.select(attenuation_factor(isa, attenuation, d), zero);
                     (l.map(|c| ok.select(c, zero)), f, intensity)
                 }
             };
             let cos0 = dot(nn, l);
             // Two-sided: abs(N·L), with N flipped for the lobe too.
             // All-zero bits: the "no lane" mask.
-            let flip = if self.two_sided {
+            let flip = if plan.two_sided {
                 cos0.simd_lt(zero)
             } else {
-                zero
+                isa.mask(0)
             };
             let cos = flip.select(-cos0, cos0);
             let lit = cos.simd_gt(zero); // false for NaN too
@@ -228,7 +293,7 @@ impl BatchPlan {
                 zero
             } else if phong {
                 // R = 2(N·L)N − L (eq. 16.12), then R·V.
-                let k = F8::splat(2.0) * cos;
+                let k = isa.splat(2.0) * cos;
                 let r = [k * nx[0] - l[0], k * nx[1] - l[1], k * nx[2] - l[2]];
                 dot(r, v)
             } else {
@@ -242,15 +307,15 @@ impl BatchPlan {
             if has_spec {
                 // pow_clamped: 0^e = 0 for e > 0 without a power, x^e otherwise.
                 let x = spec.clamp(zero, one);
-                spec = match self.exponent {
+                spec = match plan.exponent {
                     Exponent::Whole(e) => {
                         // Exponentiation by squaring, bit by bit of e, all lanes together.
                         // Operands under 1.2e-19 are flushed to 0 first: their products
                         // would be subnormal, which costs a microcode assist (~100 cycles) per
                         // operation on x86 — most fragments lie far down the lobe. The error
                         // is below 1.2e-38, far below what 8 bits (or the tests) can see.
-                        let tiny = F8::splat(1.2e-19);
-                        let flush = |v: F8| v.simd_lt(tiny).select(zero, v);
+                        let tiny = isa.splat(1.2e-19);
+                        let flush = |v: A::F| v.simd_lt(tiny).select(zero, v);
                         let (mut y, mut b, mut k) = (one, x, e);
                         while k > 0 {
                             b = flush(b);
@@ -274,19 +339,26 @@ impl BatchPlan {
                             let y = if *s <= 0.0 && e > 0.0 { 0.0 } else { s.powf(e) };
                             *s = if y.is_finite() { y } else { 0.0 };
                         }
-                        F8::new(a)
+                        isa.load(a)
                     }
-                } * F8::splat(self.norm);
+                } * isa.splat(plan.norm);
             }
             for c in 0..3 {
                 // Ip·f_att·(kd·(N·L) + ks·lobe), eq. 16.14.
-                let t = (F8::splat(intensity[c]) * f)
-                    * (F8::splat(self.kd[c]) * diffuse + F8::splat(self.ks[c]) * spec);
+                let t = (isa.splat(intensity[c]) * f)
+                    * (isa.splat(plan.kd[c]) * diffuse + isa.splat(plan.ks[c]) * spec);
                 acc[c] += lit.select(t, zero);
             }
         }
-        let acc = acc.map(|c| c.to_array());
-        let n_ok = n_ok.to_bitmask() as u8;
+        // A lane whose normal is unusable gets the ambient term; then `sanitize`, all lanes
+        // at once: NaN → 0, else clamped to [0, f32::MAX] (x86 min/max order gives exactly
+        // `f32::clamp` for non-NaN lanes, signed zeros included).
+        let ambient = [plan.ambient.x, plan.ambient.y, plan.ambient.z];
+        let top = isa.splat(f32::MAX);
+        let c: [[f32; LANES]; 3] = std::array::from_fn(|k| {
+            let c = n_ok.select(acc[k], isa.splat(ambient[k]));
+            c.simd_le(c).select(c.clamp(zero, top), zero).to_array()
+        });
         for (i, o) in out.iter_mut().enumerate() {
             if mask >> i & 1 == 0 {
                 continue;
@@ -297,35 +369,7 @@ impl BatchPlan {
                 *o = shade(material, lighting, pi, ni, camera.view_dir(pi));
                 continue;
             }
-            let c = if n_ok >> i & 1 != 0 {
-                Vec3::new(acc[0][i], acc[1][i], acc[2][i])
-            } else {
-                self.ambient
-            };
-            *o = crate::illumination::sanitize(c);
-        }
-    }
-}
-
-/// `a·b` lane by lane, summed in glam's order.
-#[inline(always)]
-fn dot(a: [F8; 3], b: [F8; 3]) -> F8 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-/// [`Attenuation::factor`], lane by lane.
-#[inline(always)]
-fn attenuation_factor(a: Attenuation, d: F8) -> F8 {
-    match a {
-        Attenuation::None => F8::ONE,
-        Attenuation::Polynomial { c1, c2, c3 } => {
-            let denom = F8::splat(c1) + F8::splat(c2) * d + F8::splat(c3) * d * d;
-            let near = denom.simd_ge(F8::ZERO).select(F8::ONE, F8::ZERO);
-            denom.simd_gt(F8::ONE).select(F8::ONE / denom, near)
-        }
-        Attenuation::InverseSquare => {
-            let d = d.max(F8::splat(MIN_DISTANCE));
-            F8::ONE / (d * d)
+            *o = Vec3::new(c[0][i], c[1][i], c[2][i]);
         }
     }
 }

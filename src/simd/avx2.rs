@@ -1,0 +1,254 @@
+//! [`Avx2`]: 256-bit vectors through `std::arch` intrinsics, for CPUs that have AVX2.
+//!
+//! Soundness. The intrinsics below are `#[target_feature(enable = "avx"/"avx2")]` functions:
+//! calling one is sound exactly when the CPU supports AVX2 (which implies AVX). Every such call
+//! is made from a method of [`Avx2`] or of a vector type of this module, and neither can exist
+//! without an `Avx2` value: the token's field is private, and the only place that makes one is
+//! [`run`], after `is_x86_feature_detected!("avx2")` returned true; vectors are made only by
+//! the token's methods or from other vectors. So no intrinsic runs on a CPU without AVX2. The
+//! `unsafe` blocks (through [`avx!`]) rest on that argument and nothing else.
+//!
+//! Each operation mirrors `wide`'s SSE2 implementation instruction for instruction in IEEE
+//! terms (same comparison predicates, the same NaN handling for min/max/clamp, sign-bit xor
+//! for negation), so [`super::Base`] and `Avx2` give identical bits.
+#![allow(unsafe_code)]
+
+use std::arch::x86_64::*;
+use std::ops::{Add, AddAssign, BitAnd, BitAndAssign, BitOr, Div, Mul, MulAssign, Neg, Not, Sub};
+
+use super::{Float, Int, Isa, Kernel, Mask};
+
+/// An intrinsic call; sound by the module's argument (an [`Avx2`] token exists).
+macro_rules! avx {
+    ($e:expr) => {
+        // SAFETY: see the module documentation — this code is reachable only through an
+        // `Avx2` token, which exists only after AVX2 was detected.
+        unsafe { $e }
+    };
+}
+
+/// Proof that the CPU supports AVX2.
+#[derive(Clone, Copy, Debug)]
+pub struct Avx2 {
+    _detected: (),
+}
+
+/// Runs `k` with [`Avx2`] inside a function compiled for AVX2 when the CPU has it, else
+/// with [`super::Base`].
+#[inline(always)]
+pub fn run<K: Kernel>(k: K) -> K::Output {
+    if std::is_x86_feature_detected!("avx2") {
+        // SAFETY: `clone` requires AVX2 only, which was just detected.
+        unsafe { clone(k) }
+    } else {
+        k.run(super::Base)
+    }
+}
+
+/// `k` compiled with AVX2 enabled, so its inlined body uses 256-bit instructions.
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn clone<K: Kernel>(k: K) -> K::Output {
+    k.run(Avx2 { _detected: () })
+}
+
+/// Eight `f32` lanes of [`Avx2`].
+#[derive(Clone, Copy, Debug)]
+pub struct F(__m256);
+/// Eight `i32` lanes of [`Avx2`].
+#[derive(Clone, Copy, Debug)]
+pub struct I(__m256i);
+/// Eight lane conditions of [`Avx2`].
+#[derive(Clone, Copy, Debug)]
+pub struct M(__m256);
+
+impl Isa for Avx2 {
+    type F = F;
+    type I = I;
+    type M = M;
+    #[inline(always)]
+    fn splat(self, x: f32) -> F {
+        F(avx!(_mm256_set1_ps(x)))
+    }
+    #[inline(always)]
+    fn load(self, a: [f32; 8]) -> F {
+        F(bytemuck::cast(a))
+    }
+    #[inline(always)]
+    fn splat_i(self, x: i32) -> I {
+        I(avx!(_mm256_set1_epi32(x)))
+    }
+    #[inline(always)]
+    fn load_i(self, a: [i32; 8]) -> I {
+        I(bytemuck::cast(a))
+    }
+    #[inline(always)]
+    fn mask(self, bits: u8) -> M {
+        let bit = self.load_i([1, 2, 4, 8, 16, 32, 64, 128]);
+        (self.splat_i(bits as i32) & bit).simd_eq(bit)
+    }
+}
+
+macro_rules! binop {
+    ($t:ident, $tr:ident, $f:ident, $intr:ident) => {
+        impl $tr for $t {
+            type Output = $t;
+            #[inline(always)]
+            fn $f(self, o: $t) -> $t {
+                $t(avx!($intr(self.0, o.0)))
+            }
+        }
+    };
+}
+binop!(F, Add, add, _mm256_add_ps);
+binop!(F, Sub, sub, _mm256_sub_ps);
+binop!(F, Mul, mul, _mm256_mul_ps);
+binop!(F, Div, div, _mm256_div_ps);
+binop!(I, Add, add, _mm256_add_epi32);
+binop!(I, Mul, mul, _mm256_mullo_epi32);
+binop!(I, BitAnd, bitand, _mm256_and_si256);
+binop!(M, BitAnd, bitand, _mm256_and_ps);
+binop!(M, BitOr, bitor, _mm256_or_ps);
+
+impl Neg for F {
+    type Output = F;
+    #[inline(always)]
+    fn neg(self) -> F {
+        F(avx!(_mm256_xor_ps(self.0, _mm256_set1_ps(-0.0))))
+    }
+}
+impl AddAssign for F {
+    #[inline(always)]
+    fn add_assign(&mut self, o: F) {
+        *self = *self + o;
+    }
+}
+impl MulAssign for F {
+    #[inline(always)]
+    fn mul_assign(&mut self, o: F) {
+        *self = *self * o;
+    }
+}
+impl Not for M {
+    type Output = M;
+    #[inline(always)]
+    fn not(self) -> M {
+        M(avx!(_mm256_xor_ps(
+            self.0,
+            _mm256_castsi256_ps(_mm256_set1_epi32(-1))
+        )))
+    }
+}
+impl BitAndAssign for M {
+    #[inline(always)]
+    fn bitand_assign(&mut self, o: M) {
+        *self = *self & o;
+    }
+}
+
+impl F {
+    /// Lanes that are NaN.
+    #[inline(always)]
+    fn is_nan(self) -> __m256 {
+        avx!(_mm256_cmp_ps::<_CMP_UNORD_Q>(self.0, self.0))
+    }
+}
+
+impl Float for F {
+    type M = M;
+    #[inline(always)]
+    fn to_array(self) -> [f32; 8] {
+        bytemuck::cast(self.0)
+    }
+    #[inline(always)]
+    fn simd_lt(self, o: F) -> M {
+        M(avx!(_mm256_cmp_ps::<_CMP_LT_OQ>(self.0, o.0)))
+    }
+    #[inline(always)]
+    fn simd_le(self, o: F) -> M {
+        M(avx!(_mm256_cmp_ps::<_CMP_LE_OQ>(self.0, o.0)))
+    }
+    #[inline(always)]
+    fn simd_gt(self, o: F) -> M {
+        M(avx!(_mm256_cmp_ps::<_CMP_GT_OQ>(self.0, o.0)))
+    }
+    #[inline(always)]
+    fn simd_ge(self, o: F) -> M {
+        M(avx!(_mm256_cmp_ps::<_CMP_GE_OQ>(self.0, o.0)))
+    }
+    #[inline(always)]
+    fn is_finite(self) -> M {
+        // Exponent bits not all ones (as `wide`: shift out the sign, compare the exponent).
+        avx!({
+            let e = _mm256_set1_epi32(0xFF00_0000u32 as i32);
+            let u = _mm256_slli_epi32::<1>(_mm256_castps_si256(self.0));
+            let inf_or_nan = _mm256_cmpeq_epi32(_mm256_and_si256(u, e), e);
+            M(_mm256_castsi256_ps(_mm256_xor_si256(
+                inf_or_nan,
+                _mm256_set1_epi32(-1),
+            )))
+        })
+    }
+    #[inline(always)]
+    fn sqrt(self) -> F {
+        F(avx!(_mm256_sqrt_ps(self.0)))
+    }
+    #[inline(always)]
+    fn abs(self) -> F {
+        F(avx!(_mm256_and_ps(
+            self.0,
+            _mm256_castsi256_ps(_mm256_set1_epi32(i32::MAX))
+        )))
+    }
+    #[inline(always)]
+    fn max(self, o: F) -> F {
+        // maxps returns its second operand when either is NaN: keep `self` where `o` is NaN.
+        F(avx!(_mm256_blendv_ps(
+            _mm256_max_ps(self.0, o.0),
+            self.0,
+            o.is_nan()
+        )))
+    }
+    #[inline(always)]
+    fn min(self, o: F) -> F {
+        F(avx!(_mm256_blendv_ps(
+            _mm256_min_ps(self.0, o.0),
+            self.0,
+            o.is_nan()
+        )))
+    }
+    #[inline(always)]
+    fn clamp(self, lo: F, hi: F) -> F {
+        F(avx!(_mm256_or_ps(
+            _mm256_or_ps(
+                _mm256_max_ps(lo.0, _mm256_min_ps(hi.0, self.0)),
+                lo.is_nan()
+            ),
+            hi.is_nan()
+        )))
+    }
+}
+
+impl Int for I {
+    type M = M;
+    #[inline(always)]
+    fn simd_gt(self, o: I) -> M {
+        M(avx!(_mm256_castsi256_ps(_mm256_cmpgt_epi32(self.0, o.0))))
+    }
+    #[inline(always)]
+    fn simd_eq(self, o: I) -> M {
+        M(avx!(_mm256_castsi256_ps(_mm256_cmpeq_epi32(self.0, o.0))))
+    }
+}
+
+impl Mask for M {
+    type F = F;
+    #[inline(always)]
+    fn select(self, t: F, f: F) -> F {
+        F(avx!(_mm256_blendv_ps(f.0, t.0, self.0)))
+    }
+    #[inline(always)]
+    fn to_bitmask(self) -> u8 {
+        avx!(_mm256_movemask_ps(self.0)) as u8
+    }
+}

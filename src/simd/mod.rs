@@ -1,0 +1,284 @@
+//! Eight-lane SIMD for the hot loops, with the instruction set chosen at run time.
+//!
+//! The portable x86-64 target guarantees only SSE2, so a default build would use half of an
+//! AVX2 core's vector width. The hot code (tile rasterization, batch shading) is written once,
+//! generic over an [`Isa`] token, and [`dispatch`] runs it either as [`Base`] — `wide`'s
+//! vectors for the build's target (SSE2; SIMD128 in the web build) — or, on a CPU that has
+//! AVX2, as [`Avx2`](avx2::Avx2) inside a function compiled with AVX2 enabled. Both
+//! implement every operation with the same IEEE instructions (no fused multiply–add, the same
+//! NaN rules for min/max), so they compute the same bits; a test renders scenes both ways.
+
+#[cfg(target_arch = "x86_64")]
+pub(crate) mod avx2;
+mod base;
+
+use std::ops::{Add, AddAssign, BitAnd, BitAndAssign, BitOr, Div, Mul, MulAssign, Neg, Not, Sub};
+use std::sync::atomic::{AtomicU8, Ordering};
+
+pub use base::Base;
+
+/// A token for an instruction set: the only way to make its vectors.
+pub trait Isa: Copy + Send + Sync + 'static {
+    /// Eight `f32` lanes.
+    type F: Float<M = Self::M>;
+    /// Eight `i32` lanes.
+    type I: Int<M = Self::M>;
+    /// Eight lane conditions.
+    type M: Mask<F = Self::F>;
+    /// Every lane `x`.
+    fn splat(self, x: f32) -> Self::F;
+    /// The lanes of `a`.
+    fn load(self, a: [f32; 8]) -> Self::F;
+    /// Every lane `x`.
+    fn splat_i(self, x: i32) -> Self::I;
+    /// The lanes of `a`.
+    fn load_i(self, a: [i32; 8]) -> Self::I;
+    /// Lane `i` true where bit `i` of `bits` is set.
+    fn mask(self, bits: u8) -> Self::M;
+}
+
+/// Operations on eight `f32` lanes; comparisons give a [`Mask`].
+pub trait Float:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + AddAssign
+    + MulAssign
+{
+    /// The mask type of the same instruction set.
+    type M: Mask<F = Self>;
+    /// The lanes.
+    fn to_array(self) -> [f32; 8];
+    /// `self < o` (false with NaN).
+    fn simd_lt(self, o: Self) -> Self::M;
+    /// `self <= o`.
+    fn simd_le(self, o: Self) -> Self::M;
+    /// `self > o`.
+    fn simd_gt(self, o: Self) -> Self::M;
+    /// `self >= o`.
+    fn simd_ge(self, o: Self) -> Self::M;
+    /// Neither infinite nor NaN.
+    fn is_finite(self) -> Self::M;
+    /// Correctly rounded square root.
+    fn sqrt(self) -> Self;
+    /// |x|.
+    fn abs(self) -> Self;
+    /// The larger; a NaN in either operand yields the other (as `wide`'s `max`, `f32::max`).
+    fn max(self, o: Self) -> Self;
+    /// The smaller; a NaN in either operand yields the other.
+    fn min(self, o: Self) -> Self;
+    /// `max(lo, min(hi, self))` with x86 min/max rules; NaN bounds give NaN (as `wide`).
+    fn clamp(self, lo: Self, hi: Self) -> Self;
+}
+
+/// Operations on eight `i32` lanes (wrapping).
+pub trait Int: Copy + Add<Output = Self> + Mul<Output = Self> + BitAnd<Output = Self> {
+    /// The mask type of the same instruction set.
+    type M;
+    /// `self > o`.
+    fn simd_gt(self, o: Self) -> Self::M;
+    /// `self == o`.
+    fn simd_eq(self, o: Self) -> Self::M;
+}
+
+/// Eight lane conditions.
+pub trait Mask:
+    Copy + BitAnd<Output = Self> + BitOr<Output = Self> + Not<Output = Self> + BitAndAssign
+{
+    /// The float type of the same instruction set.
+    type F;
+    /// `t` in the true lanes, `f` in the others.
+    fn select(self, t: Self::F, f: Self::F) -> Self::F;
+    /// Bit `i` set where lane `i` is true.
+    fn to_bitmask(self) -> u8;
+}
+
+/// Work compiled once per instruction set: [`dispatch`] calls `run` with the token of the one
+/// it chose. `run` and what it calls in its hot loops should be `#[inline(always)]`, so that
+/// they are compiled inside the chosen clone.
+pub trait Kernel {
+    /// What the work returns.
+    type Output;
+    /// Does the work with the vectors of `isa`.
+    fn run<A: Isa>(self, isa: A) -> Self::Output;
+}
+
+/// Instruction sets [`dispatch`] can choose.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Level {
+    /// The build's target ([`Base`]).
+    Baseline,
+    /// x86-64 with AVX2.
+    Avx2,
+}
+
+/// 0: not decided yet; otherwise 1 + the `Level` in use.
+static LEVEL: AtomicU8 = AtomicU8::new(0);
+
+/// The best level this CPU supports.
+fn detect() -> Level {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        return Level::Avx2;
+    }
+    Level::Baseline
+}
+
+/// The level [`dispatch`] uses: the best the CPU supports, unless lowered by [`set_level`]
+/// or by the environment variable `ILLUME_SIMD=baseline` (read once).
+#[inline]
+pub fn level() -> Level {
+    match LEVEL.load(Ordering::Relaxed) {
+        1 => Level::Baseline,
+        2 => Level::Avx2,
+        _ => {
+            let l = match std::env::var("ILLUME_SIMD").as_deref() {
+                Ok("baseline") => Level::Baseline,
+                _ => detect(),
+            };
+            LEVEL.store(1 + l as u8, Ordering::Relaxed);
+            l
+        }
+    }
+}
+
+/// Uses at most `want` from now on — never more than the CPU supports — and returns the
+/// level in effect. For comparing the clones; the results are the same.
+pub fn set_level(want: Level) -> Level {
+    let l = want.min(detect());
+    LEVEL.store(1 + l as u8, Ordering::Relaxed);
+    l
+}
+
+/// Runs `k` with the instruction set of [`level`].
+#[inline(always)]
+pub fn dispatch<K: Kernel>(k: K) -> K::Output {
+    #[cfg(target_arch = "x86_64")]
+    if level() == Level::Avx2 {
+        return avx2::run(k);
+    }
+    k.run(Base)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Inputs that exercise the rules: signed zeros, NaN, infinities, subnormals, ties.
+    const SPECIAL: [f32; 16] = [
+        0.0,
+        -0.0,
+        1.0,
+        -1.0,
+        f32::NAN,
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+        1e-40,
+        -1e-40,
+        f32::MAX,
+        f32::MIN_POSITIVE,
+        0.5,
+        3.0,
+        -2.5,
+        1e30,
+        7.0,
+    ];
+
+    /// Every operation of the lanes on all pairs of `SPECIAL` plus pseudo-random values, as
+    /// bit patterns.
+    struct Table;
+    impl Kernel for Table {
+        type Output = Vec<u32>;
+        fn run<A: Isa>(self, isa: A) -> Vec<u32> {
+            let mut vals: Vec<f32> = SPECIAL.to_vec();
+            let mut x = 0x2545_F491u32;
+            for _ in 0..48 {
+                x ^= x << 13;
+                x ^= x >> 17;
+                x ^= x << 5;
+                vals.push(f32::from_bits(x) % 1e6);
+            }
+            let mut out = Vec::new();
+            for chunk in vals.chunks_exact(8) {
+                let a = isa.load(chunk.try_into().unwrap());
+                for rot in 0..vals.len() / 8 {
+                    let b = isa.load(std::array::from_fn(|i| {
+                        vals[(rot * 8 + i * 3) % vals.len()]
+                    }));
+                    let (lo, hi) = (isa.splat(-1.5), isa.splat(2.0));
+                    let m = a.simd_lt(b) | a.is_finite() & !b.simd_ge(a);
+                    let f = [
+                        a + b,
+                        a - b,
+                        a * b,
+                        a / b,
+                        -a,
+                        a.sqrt(),
+                        a.abs(),
+                        a.max(b),
+                        a.min(b),
+                        a.clamp(lo, hi),
+                        m.select(a, b),
+                        isa.mask(0b1011_0010).select(a, b),
+                    ];
+                    for v in f {
+                        out.extend(v.to_array().map(f32::to_bits));
+                    }
+                    for m in [
+                        a.simd_lt(b),
+                        a.simd_le(b),
+                        a.simd_gt(b),
+                        a.simd_ge(b),
+                        a.is_finite(),
+                        m,
+                    ] {
+                        out.push(m.to_bitmask() as u32);
+                    }
+                    let (ia, ib) = (
+                        isa.load_i(a.to_array().map(|f| f.to_bits() as i32)),
+                        isa.load_i(b.to_array().map(|f| f.to_bits() as i32)),
+                    );
+                    let s = (ia + ib * isa.splat_i(3)) & isa.splat_i(0x7FFF_FFFF);
+                    out.push(s.simd_gt(isa.splat_i(1 << 30)).to_bitmask() as u32);
+                    out.push(ia.simd_eq(ib).to_bitmask() as u32);
+                    out.push(ia.simd_gt(ib).to_bitmask() as u32);
+                }
+            }
+            out
+        }
+    }
+
+    /// Every operation gives the same bits on every instruction set.
+    #[test]
+    fn instruction_sets_agree_bit_for_bit() {
+        let base = Table.run(Base);
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::is_x86_feature_detected!("avx2") {
+                assert_eq!(avx2::run(Table), base);
+            } else {
+                eprintln!("no AVX2 on this CPU: only the baseline ran");
+            }
+        }
+        // Spot checks against scalar Rust on the baseline (NaN rules as documented).
+        let a = [1.0f32, -0.0, f32::NAN, 2.0, 0.25, -3.0, 1e-40, 5.0];
+        let b = [f32::NAN, 0.0, 1.0, 2.0, 4.0, -4.0, 0.0, f32::INFINITY];
+        let (fa, fb) = (Base.load(a), Base.load(b));
+        assert_eq!(fa.max(fb).to_array()[0], 1.0);
+        assert_eq!(fa.max(fb).to_array()[2], 1.0);
+        assert_eq!(fa.min(fb).to_array()[5], -4.0);
+        assert_eq!((fa / fb).to_array()[4], 0.0625);
+        assert_eq!(fa.simd_lt(fb).to_bitmask(), 0b1001_0000);
+        assert_eq!(fa.is_finite().to_bitmask(), 0b1111_1011);
+        assert_eq!(Base.mask(0xA5).to_bitmask(), 0xA5);
+    }
+
+    #[test]
+    fn level_never_exceeds_the_cpu() {
+        assert!(level() <= detect());
+        assert!(set_level(Level::Avx2) <= detect());
+    }
+}
