@@ -42,15 +42,10 @@ fn stages(c: &mut Criterion) {
     let set_up = || {
         let mut tris = Vec::new();
         for t in &mesh.indices {
-            let v = t.map(|i| *verts.get(i).unwrap());
-            if let Setup::Ready(tri) = setup_projected(
-                v.map(|v| v.screen.proj),
-                || v.map(|v| v.var),
-                || (),
-                w,
-                h,
-                CullMode::Back,
-            ) {
+            let v = t.map(|i| verts.screen(i).unwrap().proj);
+            if let Setup::Ready(tri) =
+                setup_projected(v, || t.map(|i| verts.var(i)), || (), w, h, CullMode::Back)
+            {
                 tris.push(tri);
             }
         }

@@ -385,12 +385,15 @@ fn front_end<S: Shader>(
     ch.clipped = 0;
     let mut poly = None;
     for idx in indices {
-        let (Some(a), Some(b), Some(c)) = (verts.get(idx[0]), verts.get(idx[1]), verts.get(idx[2]))
-        else {
+        let (Some(a), Some(b), Some(c)) = (
+            verts.screen(idx[0]),
+            verts.screen(idx[1]),
+            verts.screen(idx[2]),
+        ) else {
             ch.culled += 1;
             continue;
         };
-        let sv = [a.screen, b.screen, c.screen];
+        let sv = [*a, *b, *c];
         let codes = [sv[0].code, sv[1].code, sv[2].code];
         if codes[0] & codes[1] & codes[2] != 0 {
             ch.culled += 1;
@@ -403,7 +406,7 @@ fn front_end<S: Shader>(
             let s = if any == 0 {
                 setup_projected(
                     [sv[0].proj, sv[1].proj, sv[2].proj],
-                    || [a.var, b.var, c.var],
+                    || idx.map(|i| verts.var(i)),
                     || shader.face(*idx),
                     width,
                     height,
