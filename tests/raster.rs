@@ -589,3 +589,82 @@ fn immediate_and_deferred_shading_give_the_same_pixels() {
         "immediate shading differs from deferred"
     );
 }
+
+/// A triangle that covers one sample inside a bounding box of at most 2×2 samples is binned
+/// as that one fragment (`Point`); its depth and varyings must be bit-identical to what
+/// rasterizing the triangle gives, and a triangle it finds empty must rasterize to nothing.
+#[test]
+fn one_sample_triangles_equal_their_rasterized_fragment() {
+    use illume::pipeline::setup::{setup_projected, Point, Projected, Setup};
+    use illume::pipeline::{raster, TileTarget};
+    let shader = Soup::<false> {
+        clip: &[],
+        color: &[],
+    };
+    let state = RasterState {
+        cull: CullMode::None,
+        ..RasterState::default()
+    };
+    let origin = [64, 128];
+    let mut rng = Lcg(5);
+    let mut r = |n: u64| (rng.next() % n) as i32;
+    let mut seen = [0; 3];
+    for _ in 0..30_000 {
+        // Vertices within a few pixels of (64 + 21, 128 + 37), 1/256-pixel grid.
+        let v: [Projected; 3] = std::array::from_fn(|_| Projected {
+            p: [(85 << 8) + r(900), (165 << 8) + r(900)],
+            z: 0.1 + r(1000) as f32 * 7.9e-4,
+            inv_w: 0.2 + r(1000) as f32 * 3.1e-3,
+        });
+        let col: [Vec3; 3] =
+            std::array::from_fn(|_| Vec3::new(r(999) as f32, r(7) as f32, 1.0) * 1e-3);
+        let Setup::Ready(tri) = setup_projected(v, || col, || (), 1920, 1080, CullMode::None)
+        else {
+            continue;
+        };
+        let mut color = vec![Vec3::ZERO; 4096];
+        let mut depth = vec![1.0f32; 4096];
+        let mut written = [0u64; 64];
+        let mut target = TileTarget {
+            color: &mut color,
+            depth: &mut depth,
+            written: &mut written,
+            origin,
+        };
+        let mut scratch = raster::TileScratch::default();
+        let n = raster::rasterize(
+            illume::simd::Base,
+            &shader,
+            &tri,
+            &mut target,
+            &state,
+            &mut scratch,
+        );
+        match Point::of(&tri) {
+            Some(Ok(p)) => {
+                assert_eq!(n, 1);
+                let i = (p.xy[1] as usize - 128) * 64 + p.xy[0] as usize - 64;
+                assert_eq!(depth[i].to_bits(), p.z.to_bits());
+                let want = shader.fragment(&p.var, &());
+                assert_eq!(
+                    color[i].to_array().map(f32::to_bits),
+                    want.to_array().map(f32::to_bits)
+                );
+                seen[0] += 1;
+            }
+            Some(Err(())) => {
+                assert_eq!(n, 0);
+                seen[1] += 1;
+            }
+            None => {
+                let small = tri.max[0] - tri.min[0] <= 1 && tri.max[1] - tri.min[1] <= 1;
+                assert!(
+                    !small || n >= 2,
+                    "a small triangle with {n} fragment(s) was not a point"
+                );
+                seen[2] += 1;
+            }
+        }
+    }
+    assert!(seen.iter().all(|&k| k > 500), "{seen:?}");
+}

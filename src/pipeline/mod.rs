@@ -24,10 +24,10 @@ pub use setup::{CullMode, SUBPIXEL_BITS};
 
 use std::any::Any;
 
-use crate::shading::Shader;
+use crate::shading::{Shader, Varyings};
 use crate::simd;
 use clip::{clip_triangle, MAX_CLIPPED};
-use setup::{setup, setup_projected, Setup, Triangle};
+use setup::{setup, setup_projected, Point, Setup, Triangle};
 use vertex::{ClipVertex, NO_SCREEN};
 
 #[cfg(not(target_arch = "wasm32"))]
@@ -78,6 +78,9 @@ impl DrawStats {
 /// One chunk's share of the front end.
 struct Chunk<V, F> {
     tris: Vec<Triangle<V, F>>,
+    /// One-sample triangles, reduced to their fragment; listed in the bins as
+    /// `POINT | index`.
+    points: Vec<Point<V, F>>,
     /// Per-tile lists of indices into `tris`, filled as each triangle is set up (while it is
     /// still in cache).
     bins: bin::Bins,
@@ -89,6 +92,7 @@ impl<V, F> Default for Chunk<V, F> {
     fn default() -> Self {
         Chunk {
             tris: Vec::new(),
+            points: Vec::new(),
             bins: bin::Bins::new(0),
             culled: 0,
             clipped: 0,
@@ -96,11 +100,28 @@ impl<V, F> Default for Chunk<V, F> {
     }
 }
 
-impl<V, F> Chunk<V, F> {
+/// Bin-list tag of an index into [`Chunk::points`].
+const POINT: u32 = 1 << 31;
+
+impl<V: Varyings, F: Copy> Chunk<V, F> {
+    /// Bins a set-up triangle — as its one fragment when its bounding box is one sample;
+    /// false when it turns out to cover nothing.
     #[inline]
-    fn push(&mut self, tri: Triangle<V, F>, tiles_x: u32) {
-        bin::bin(&mut self.bins, self.tris.len() as u32, &tri, tiles_x);
-        self.tris.push(tri);
+    fn push(&mut self, tri: Triangle<V, F>, tiles_x: u32) -> bool {
+        match Point::of(&tri) {
+            None => {
+                bin::bin(&mut self.bins, self.tris.len() as u32, &tri, tiles_x);
+                self.tris.push(tri);
+                true
+            }
+            Some(Ok(p)) => {
+                let [x, y] = p.xy.map(|c| c as u32 / framebuffer::TILE);
+                self.bins.lists[(y * tiles_x + x) as usize].push(POINT | self.points.len() as u32);
+                self.points.push(p);
+                true
+            }
+            Some(Err(())) => false,
+        }
     }
 }
 
@@ -352,8 +373,13 @@ impl<S: Shader> simd::Kernel for TileKernel<'_, '_, S> {
         let mut kept = 0;
         for ch in front {
             for &k in &ch.bins.lists[tile] {
-                let tri = &ch.tris[k as usize];
-                kept += raster::rasterize(isa, shader, tri, &mut target, state, scratch);
+                kept += if k & POINT != 0 {
+                    let p = &ch.points[(k & !POINT) as usize];
+                    raster::point(shader, p, &mut target, state, scratch)
+                } else {
+                    let tri = &ch.tris[k as usize];
+                    raster::rasterize(isa, shader, tri, &mut target, state, scratch)
+                };
             }
         }
         let shaded = if S::DEFERRED && state.blend == Blend::Replace {
@@ -381,6 +407,7 @@ fn front_end<S: Shader>(
         cull,
     } = target;
     ch.tris.clear();
+    ch.points.clear();
     ch.culled = 0;
     ch.clipped = 0;
     let mut poly = None;
@@ -415,10 +442,11 @@ fn front_end<S: Shader>(
             } else {
                 Setup::Empty
             };
-            match s {
+            let kept = match s {
                 Setup::Ready(tri) => ch.push(tri, tiles_x),
-                Setup::Empty | Setup::Culled => ch.culled += 1,
-            }
+                Setup::Empty | Setup::Culled => false,
+            };
+            ch.culled += !kept as u64;
             continue;
         }
         // The clip-space positions are not kept: recompute them for this rare triangle.
@@ -429,7 +457,7 @@ fn front_end<S: Shader>(
         let poly = poly.get_or_insert([v[0]; MAX_CLIPPED]);
         ch.clipped += 1;
         let n = clip_triangle(v, any & !NO_SCREEN, poly);
-        let before = ch.tris.len();
+        let mut kept = false;
         if n >= 3 {
             // One per-face evaluation shared by all pieces of the clipped polygon.
             let mut face_value = None;
@@ -446,12 +474,10 @@ fn front_end<S: Shader>(
                     cull,
                 );
                 if let Setup::Ready(tri) = s {
-                    ch.push(tri, tiles_x);
+                    kept |= ch.push(tri, tiles_x);
                 }
             }
         }
-        if ch.tris.len() == before {
-            ch.culled += 1;
-        }
+        ch.culled += !kept as u64;
     }
 }

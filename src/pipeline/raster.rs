@@ -10,7 +10,7 @@ use glam::Vec3;
 
 use super::bin::{classify, Coverage};
 use super::framebuffer::{TILE, TILE_PIXELS};
-use super::setup::{Triangle, HALF, ONE};
+use super::setup::{Point, Triangle, HALF, ONE};
 use crate::shading::{Lanes, Shader, Varyings, LANES, MAX_COMPONENTS};
 
 use crate::simd::{Float, Int, Isa, Mask};
@@ -358,6 +358,59 @@ fn store<S: Shader, A: Isa>(
             scratch.faces[idx + lane] = tri.face;
         }
     }
+}
+
+/// Depth-tests and keeps (or, for an immediate shader, shades) the one fragment of a
+/// one-sample triangle; returns 1 if it passed the depth test. Same effect as rasterizing
+/// the triangle ([`Point::of`] computes the fragment as [`rasterize`] would).
+#[inline(always)]
+pub fn point<S: Shader>(
+    shader: &S,
+    p: &Point<S::Varyings, S::Face>,
+    tile: &mut TileTarget<'_>,
+    state: &RasterState,
+    scratch: &mut TileScratch<S::Varyings, S::Face>,
+) -> u64 {
+    let [x, y] = [
+        p.xy[0] as usize - tile.origin[0] as usize,
+        p.xy[1] as usize - tile.origin[1] as usize,
+    ];
+    let idx = y * TILE as usize + x;
+    // Passes only when z < stored (so NaN fails), as the block test does.
+    let nearer = p.z < tile.depth[idx];
+    if state.depth_test && !nearer {
+        return 0;
+    }
+    if state.depth_write {
+        tile.depth[idx] = p.z;
+    }
+    let n = S::Varyings::COMPONENTS;
+    if S::DEFERRED && state.blend == Blend::Replace {
+        scratch.prepare(&p.face);
+        let (group, lane) = (idx / LANES, idx % LANES);
+        for (c, dst) in scratch.soa[group * n..group * n + n].iter_mut().enumerate() {
+            dst[lane] = p.var.component(c);
+        }
+        if std::mem::size_of::<S::Face>() != 0 {
+            scratch.faces[idx] = p.face;
+        }
+        scratch.pending[y] |= 1 << x;
+    } else {
+        // Through `fragments`, as the block path shades, so both round alike.
+        let mut comps = [[0.0; LANES]; MAX_COMPONENTS];
+        for (c, dst) in comps[..n].iter_mut().enumerate() {
+            dst[0] = p.var.component(c);
+        }
+        let mut out = [Vec3::ZERO; LANES];
+        shader.fragments(Lanes::new(&comps[..n]), &[p.face; LANES], 1, &mut out);
+        tile.written[y] |= 1 << x;
+        if state.blend == Blend::Add {
+            tile.color[idx] += out[0];
+        } else {
+            tile.color[idx] = out[0];
+        }
+    }
+    1
 }
 
 /// The perspective-correct varyings of one block row, component by component, from its

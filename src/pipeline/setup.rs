@@ -8,6 +8,8 @@
 
 use glam::Vec4;
 
+use crate::shading::Varyings;
+
 /// Fractional bits of the snapped vertex coordinates.
 pub const SUBPIXEL_BITS: u32 = 8;
 /// One pixel in fixed-point units.
@@ -94,6 +96,75 @@ pub struct Triangle<V, F> {
     pub var: [V; 3],
     /// Per-face value (flat shading).
     pub face: F,
+}
+
+/// A triangle whose bounding box holds a single sample, reduced to the one fragment it
+/// covers: most triangles of a dense mesh are this small, and a point costs a depth test
+/// instead of a raster pass (llvmpipe and GPUs special-case tiny triangles the same way).
+#[derive(Clone, Copy, Debug)]
+pub struct Point<V, F> {
+    /// The pixel.
+    pub xy: [u16; 2],
+    /// z/w at the sample.
+    pub z: f32,
+    /// Perspective-correct varyings at the sample.
+    pub var: V,
+    /// The triangle's per-face value.
+    pub face: F,
+}
+
+impl<V: Varyings, F: Copy> Point<V, F> {
+    /// The fragment of `tri` if it covers exactly one sample and its bounding box is at most
+    /// 2×2 samples: `Some(Ok)` then, `Some(Err(()))` when it covers none (it draws nothing),
+    /// `None` otherwise. Depth and varyings are computed with exactly the operations (and
+    /// order) of the block rasterizer, whose 8-pixel rows start at a multiple of 8, so the
+    /// fragment is bit-identical to the one rasterizing would produce.
+    #[inline]
+    pub fn of(tri: &Triangle<V, F>) -> Option<Result<Self, ()>> {
+        if tri.max[0] - tri.min[0] > 1 || tri.max[1] - tri.min[1] > 1 {
+            return None;
+        }
+        let covered = |x: i32, y: i32| {
+            let (sx, sy) = (x as i64 * ONE + HALF, y as i64 * ONE + HALF);
+            tri.edges.iter().all(|e| e.eval(sx, sy) >= e.bias)
+        };
+        let mut hit = None;
+        for y in tri.min[1]..=tri.max[1] {
+            for x in tri.min[0]..=tri.max[0] {
+                if covered(x, y) {
+                    if hit.is_some() {
+                        return None;
+                    }
+                    hit = Some([x, y]);
+                }
+            }
+        }
+        let Some([x, y]) = hit else {
+            return Some(Err(()));
+        };
+        let sy = y as i64 * ONE + HALF;
+        // The row's first sample and this pixel's lane in it (rasterizer: RowSteps, block).
+        let (bx, lane) = (x & !7, (x & 7) as f32);
+        let l: [f32; 3] = std::array::from_fn(|k| {
+            let e = &tri.edges[k];
+            let base = e.eval(bx as i64 * ONE + HALF, sy);
+            base as f32 * tri.inv_area + (e.a * ONE) as f32 * tri.inv_area * lane
+        });
+        let z = l[0] * tri.z[0] + l[1] * tri.z[1] + l[2] * tri.z[2];
+        let q: [f32; 3] = std::array::from_fn(|k| l[k] * tri.inv_w[k]);
+        let s = 1.0 / (q[0] + q[1] + q[2]);
+        let w = q.map(|q| q * s);
+        let var = V::from_components(|c| {
+            let v = tri.var.each_ref().map(|v| v.component(c));
+            v[0] * w[0] + v[1] * w[1] + v[2] * w[2]
+        });
+        Some(Ok(Point {
+            xy: [x as u16, y as u16],
+            z,
+            var,
+            face: tri.face,
+        }))
+    }
 }
 
 /// Outcome of setting up one triangle.
