@@ -9,7 +9,14 @@ use illume::{Frequency, RenderOptions, Scene};
 
 /// illume — a CPU software rasterizer for the classic illumination models.
 #[derive(Parser, Debug)]
-#[command(name = "illume", version, about, long_about = None)]
+#[command(
+    name = "illume",
+    version,
+    about,
+    long_about = None,
+    after_help = "Environment: ILLUME_SIMD=baseline runs the portable SIMD code (SSE2 on x86-64) instead of the \
+                  AVX2 code chosen at run time on CPUs that have it; the pixels are the same, only the speed differs."
+)]
 pub struct Cli {
     #[command(subcommand)]
     command: Command,

@@ -34,7 +34,8 @@ enum Lobe {
 /// or by `powf` otherwise.
 #[derive(Clone, Copy, Debug)]
 enum Exponent {
-    Whole(u32),
+    /// `n` and the base below which `x^n` < 1e-30 (taken as 0).
+    Whole(u32, f32),
     Real(f32),
 }
 
@@ -88,7 +89,7 @@ impl BatchPlan {
             _ => 1.0,
         };
         let exponent = if e == e.round() && (0.0..=4096.0).contains(&e) {
-            Exponent::Whole(e as u32)
+            Exponent::Whole(e as u32, 1e-30f32.powf(1.0 / e.max(1.0)))
         } else {
             Exponent::Real(e.max(0.0))
         };
@@ -308,19 +309,19 @@ impl simd::Kernel for ShadeKernel<'_> {
                 // pow_clamped: 0^e = 0 for e > 0 without a power, x^e otherwise.
                 let x = spec.clamp(zero, one);
                 spec = match plan.exponent {
-                    Exponent::Whole(e) => {
+                    Exponent::Whole(e, tiny) => {
                         // Exponentiation by squaring, bit by bit of e, all lanes together.
-                        // Operands under 1.2e-19 are flushed to 0 first: their products
-                        // would be subnormal, which costs a microcode assist (~100 cycles) per
-                        // operation on x86 — most fragments lie far down the lobe. The error
-                        // is below 1.2e-38, far below what 8 bits (or the tests) can see.
-                        let tiny = isa.splat(1.2e-19);
-                        let flush = |v: A::F| v.simd_lt(tiny).select(zero, v);
+                        // Bases with x^e < 1e-30 are set to 0 first, which keeps every
+                        // intermediate power at or above 1e-30: a subnormal product would cost
+                        // a microcode assist (~100 cycles) per operation on x86, and most
+                        // fragments lie far down the lobe. One test up front instead of one
+                        // per squaring keeps the dependency chain short. The error is below
+                        // 1e-30, far below what 8 bits (or the tests) can see.
+                        let x = x.simd_lt(isa.splat(tiny)).select(zero, x);
                         let (mut y, mut b, mut k) = (one, x, e);
                         while k > 0 {
-                            b = flush(b);
                             if k & 1 == 1 {
-                                y = flush(y) * b;
+                                y *= b;
                             }
                             k >>= 1;
                             if k > 0 {
