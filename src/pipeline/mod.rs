@@ -1,5 +1,5 @@
 //! The rasterization pipeline, one stage a module, data flowing one way:
-//! [`vertex`] → [`clip`] → [`setup`] → [`bin`] → [`raster`] (with the depth test) into a
+//! [`vertex`] → [`clip`] → [`setup`](mod@setup) → [`bin`] → [`raster`] (with the depth test) into a
 //! tiled [`Framebuffer`].
 //!
 //! [`draw`] runs one draw call, a segment of 2¹⁶ triangles at a time (bounded memory): the

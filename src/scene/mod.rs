@@ -1,5 +1,5 @@
 //! What is drawn: camera, lights, materials and objects, from code, OBJ files or TOML scene
-//! files ([`file`]).
+//! files ([`file`](mod@file)).
 
 pub mod camera;
 pub mod file;

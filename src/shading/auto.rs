@@ -40,7 +40,7 @@ pub const SMALL_PX: f32 = 2.0;
 pub const DEFAULT_BUDGET: f32 = 2.0 / 255.0;
 
 /// Object-level choice made before any per-triangle work: `true` when the object's
-/// triangles average under [`SMALL_PX`] pixels² on screen (its screen-space bounding box
+/// triangles average under `SMALL_PX` pixels² on screen (its screen-space bounding box
 /// against half its triangles, the front-facing share). Such a mesh has more vertices than
 /// pixels, so lighting every vertex would cost more than lighting every fragment: the whole
 /// object is shaded per fragment.

@@ -4,7 +4,7 @@
 //! AVX2 core's vector width. The hot code (tile rasterization, batch shading) is written once,
 //! generic over an [`Isa`] token, and [`dispatch`] runs it either as [`Base`] — `wide`'s
 //! vectors for the build's target (SSE2; SIMD128 in the web build) — or, on a CPU that has
-//! AVX2, as [`Avx2`](avx2::Avx2) inside a function compiled with AVX2 enabled. Both
+//! AVX2, as `Avx2` (`simd::avx2`) inside a function compiled with AVX2 enabled. Both
 //! implement every operation with the same IEEE instructions (no fused multiply–add, the same
 //! NaN rules for min/max), so they compute the same bits; a test renders scenes both ways.
 
