@@ -36,18 +36,8 @@ fn median_ms(scene: &Scene, w: u32, h: u32, mode: Frequency, frames: usize) -> (
         ..RenderOptions::default()
     };
     let mut r = Renderer::new(scene, &opts).expect("valid scene");
-    for _ in 0..2 {
-        r.frame();
-    }
-    let mut t: Vec<f64> = Vec::with_capacity(frames);
-    let mut frags = 0;
-    for _ in 0..frames {
-        let s = r.frame();
-        t.push(s.frame_ms);
-        frags = s.draw.pixels_shaded;
-    }
-    t.sort_by(f64::total_cmp);
-    (t[t.len() / 2], frags)
+    let s = r.median_frame(2, frames);
+    (s.frame_ms, s.draw.pixels_shaded)
 }
 
 /// Least-squares line ms = a + b·x and its coefficient of determination R².

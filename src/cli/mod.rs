@@ -327,10 +327,7 @@ fn render_in_pool(a: &RenderArgs) -> Result<(), String> {
     };
     let mut r = Renderer::new(&scene, &opts).map_err(|e| e.to_string())?;
     let warmup = if a.frames > 1 || a.stats { 2 } else { 0 };
-    for _ in 0..warmup {
-        r.frame();
-    }
-    let mut frames: Vec<_> = (0..a.frames).map(|_| r.frame()).collect();
+    let median = r.median_frame(warmup, a.frames);
     let peak_rss_kb = peak_rss_kb();
     let t = illume::pipeline::Instant::now();
     let rgb = r.framebuffer().to_rgb8(a.linear);
@@ -339,8 +336,6 @@ fn render_in_pool(a: &RenderArgs) -> Result<(), String> {
     let encode_ms = t.elapsed().as_secs_f64() * 1e3;
     illume::output::write_atomic(&a.output, &png).map_err(|e| e.to_string())?;
     if a.stats {
-        frames.sort_by(|x, y| x.frame_ms.total_cmp(&y.frame_ms));
-        let median = frames[frames.len() / 2];
         let threads = rayon::current_num_threads();
         let line = serde_json_line(&median, encode_ms, peak_rss_kb, threads, a, width, height);
         println!("{line}");

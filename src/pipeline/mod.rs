@@ -104,8 +104,8 @@ impl<V, F> Default for Chunk<V, F> {
 const POINT: u32 = 1 << 31;
 
 impl<V: Varyings, F: Copy> Chunk<V, F> {
-    /// Bins a set-up triangle — as its one fragment when its bounding box is one sample;
-    /// false when it turns out to cover nothing.
+    /// Bins a set-up triangle — as its one fragment when it covers a single sample of a small
+    /// box ([`Point::of`]); false when it turns out to cover nothing.
     #[inline]
     fn push(&mut self, tri: Triangle<V, F>, tiles_x: u32) -> bool {
         match Point::of(&tri) {
@@ -382,7 +382,7 @@ impl<S: Shader> simd::Kernel for TileKernel<'_, '_, S> {
                 };
             }
         }
-        let shaded = if S::DEFERRED && state.blend == Blend::Replace {
+        let shaded = if state.defers::<S>() {
             raster::resolve(shader, &mut target, scratch)
         } else {
             kept

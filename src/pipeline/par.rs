@@ -17,19 +17,6 @@ pub fn map<T: Send, F: Fn(usize) -> T + Sync + Send>(n: usize, f: F) -> Vec<T> {
     }
 }
 
-/// `(0..n).map(f)` written straight into `out` (cleared first), in parallel when enabled.
-pub fn map_into<T: Send, F: Fn(usize) -> T + Sync + Send>(n: usize, out: &mut Vec<T>, f: F) {
-    #[cfg(feature = "parallel")]
-    {
-        (0..n).into_par_iter().map(f).collect_into_vec(out);
-    }
-    #[cfg(not(feature = "parallel"))]
-    {
-        out.clear();
-        out.extend((0..n).map(f));
-    }
-}
-
 /// For each `i` with `active(i)`, calls `f(state, i, a_chunk, b_chunk, &mut c[i])` on the
 /// i-th pair of equally sized chunks of `a` and `b` and the i-th item of `c`, with per-worker
 /// state: `init()` runs once per worker

@@ -52,6 +52,26 @@ impl Default for RasterState {
     }
 }
 
+impl RasterState {
+    /// Whether `S`'s fragments wait for [`resolve`] (deferred shading) under this state, or
+    /// are shaded as they pass the depth test.
+    #[inline(always)]
+    pub fn defers<S: Shader>(&self) -> bool {
+        S::DEFERRED && self.blend == Blend::Replace
+    }
+}
+
+impl Blend {
+    /// Combines a fragment's colour `c` into the stored `dst`.
+    #[inline(always)]
+    fn apply(self, dst: &mut Vec3, c: Vec3) {
+        match self {
+            Blend::Replace => *dst = c,
+            Blend::Add => *dst += c,
+        }
+    }
+}
+
 /// One tile's pixels, borrowed for the duration of its rasterization.
 pub struct TileTarget<'a> {
     /// Colour, 64×64 row-major.
@@ -126,7 +146,7 @@ pub fn rasterize<S: Shader, A: Isa>(
     }
     scratch.prepare(&tri.face);
     let rs = RowSteps::new(isa, tri);
-    let deferred = S::DEFERRED && state.blend == Blend::Replace;
+    let deferred = state.defers::<S>();
     let mut kept = 0;
     // Blocks aligned to the tile grid.
     let mut by = oy + ((y0 - oy) / BLOCK) * BLOCK;
@@ -318,11 +338,7 @@ fn block<S: Shader, A: Isa, const FULL: bool, const DEFER: bool>(
             while bits != 0 {
                 let lane = bits.trailing_zeros() as usize;
                 bits &= bits - 1;
-                if state.blend == Blend::Add {
-                    color[lane] += out[lane];
-                } else {
-                    color[lane] = out[lane];
-                }
+                state.blend.apply(&mut color[lane], out[lane]);
             }
         }
         kept += pass.count_ones() as u64;
@@ -385,7 +401,7 @@ pub fn point<S: Shader>(
         tile.depth[idx] = p.z;
     }
     let n = S::Varyings::COMPONENTS;
-    if S::DEFERRED && state.blend == Blend::Replace {
+    if state.defers::<S>() {
         scratch.prepare(&p.face);
         let (group, lane) = (idx / LANES, idx % LANES);
         for (c, dst) in scratch.soa[group * n..group * n + n].iter_mut().enumerate() {
@@ -404,11 +420,7 @@ pub fn point<S: Shader>(
         let mut out = [Vec3::ZERO; LANES];
         shader.fragments(Lanes::new(&comps[..n]), &[p.face; LANES], 1, &mut out);
         tile.written[y] |= 1 << x;
-        if state.blend == Blend::Add {
-            tile.color[idx] += out[0];
-        } else {
-            tile.color[idx] = out[0];
-        }
+        state.blend.apply(&mut tile.color[idx], out[0]);
     }
     1
 }

@@ -116,17 +116,7 @@ pub fn run(plan: &Plan, mut progress: impl FnMut(usize, usize, &Cell)) -> Result
                         ..Default::default()
                     };
                     let mut renderer = Renderer::new(&scene, &opts)?;
-                    for _ in 0..warm {
-                        renderer.frame();
-                    }
-                    let mut times = Vec::with_capacity(timed);
-                    let mut fragments = 0;
-                    for _ in 0..timed {
-                        let s = renderer.frame();
-                        times.push(s.frame_ms);
-                        fragments = s.draw.fragments_shaded;
-                    }
-                    times.sort_by(f64::total_cmp);
+                    let median = renderer.median_frame(warm, timed);
                     let img = renderer.image();
                     let cov = renderer.coverage();
                     let cell = Cell {
@@ -136,8 +126,8 @@ pub fn run(plan: &Plan, mut progress: impl FnMut(usize, usize, &Cell)) -> Result
                         triangles: scene.objects.iter().map(|o| o.mesh.triangle_count()).sum(),
                         frequency: f.name().into(),
                         resolution: res,
-                        median_ms: times[times.len() / 2],
-                        fragments,
+                        median_ms: median.frame_ms,
+                        fragments: median.draw.fragments_shaded,
                         error: compare(&img, &r.image, Some(&cov), Some(&r.coverage)),
                     };
                     cells.push(cell);
