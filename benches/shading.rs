@@ -151,7 +151,7 @@ fn bench(c: &mut Criterion) {
             g.bench_function(format!("{mn}/{ln}"), |b| {
                 b.iter(|| {
                     let mut acc = Vec3::ZERO;
-                    let mut out = [Vec3::ZERO; LANES];
+                    let mut out = [[0.0f32; LANES]; 3];
                     for [p, n] in &lanes {
                         plan.shade(
                             std::hint::black_box(&m),
@@ -162,7 +162,7 @@ fn bench(c: &mut Criterion) {
                             0xFF,
                             &mut out,
                         );
-                        acc += out.iter().sum::<Vec3>();
+                        acc += Vec3::from_array(out.map(|c| c.iter().sum()));
                     }
                     acc
                 })

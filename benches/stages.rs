@@ -95,7 +95,7 @@ fn stages(c: &mut Criterion) {
                     self.scratch,
                 );
             }
-            frags + raster::resolve(self.shader, &mut self.target, self.scratch)
+            frags + raster::resolve(isa, self.shader, &mut self.target, self.scratch)
         }
     }
     g.bench_function("raster+shade", |b| {

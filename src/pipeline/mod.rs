@@ -383,7 +383,7 @@ impl<S: Shader> simd::Kernel for TileKernel<'_, '_, S> {
             }
         }
         let shaded = if state.defers::<S>() {
-            raster::resolve(shader, &mut target, scratch)
+            raster::resolve(isa, shader, &mut target, scratch)
         } else {
             kept
         };

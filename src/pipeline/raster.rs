@@ -11,7 +11,7 @@ use glam::Vec3;
 use super::bin::{classify, Coverage};
 use super::framebuffer::{TILE, TILE_PIXELS};
 use super::setup::{Point, Triangle, HALF, ONE};
-use crate::shading::{Lanes, Shader, Varyings, LANES, MAX_COMPONENTS};
+use crate::shading::{ColorLanes, Lanes, Shader, Varyings, LANES, MAX_COMPONENTS};
 
 use crate::simd::{Float, Int, Isa, Mask};
 
@@ -62,12 +62,24 @@ impl RasterState {
 }
 
 impl Blend {
-    /// Combines a fragment's colour `c` into the stored `dst`.
+    /// Combines the colours `rgb` of the lanes `mask` into the stored `dst`, all eight pixels
+    /// at once for [`Blend::Replace`].
     #[inline(always)]
-    fn apply(self, dst: &mut Vec3, c: Vec3) {
+    fn apply<A: Isa>(self, isa: A, rgb: &ColorLanes, mask: u8, dst: &mut [Vec3; LANES]) {
         match self {
-            Blend::Replace => *dst = c,
-            Blend::Add => *dst += c,
+            Blend::Replace => isa.store_rgb(
+                rgb.map(|c| isa.load(c)),
+                isa.mask(mask),
+                bytemuck::cast_mut(dst),
+            ),
+            Blend::Add => {
+                let mut bits = mask;
+                while bits != 0 {
+                    let i = bits.trailing_zeros() as usize;
+                    bits &= bits - 1;
+                    dst[i] += Vec3::new(rgb[0][i], rgb[1][i], rgb[2][i]);
+                }
+            }
         }
     }
 }
@@ -327,19 +339,9 @@ fn block<S: Shader, A: Isa, const FULL: bool, const DEFER: bool>(
             interpolate(isa, tri, &l, &mut comps[..n]);
             let (vars, faces) = (Lanes::new(&comps[..n]), &[tri.face; LANES]);
             let color: &mut [Vec3; LANES] = (&mut tile.color[idx..idx + LANES]).try_into().unwrap();
-            if pass == 0xFF && state.blend == Blend::Replace {
-                shader.fragments(vars, faces, pass, color);
-                kept += LANES as u64;
-                continue;
-            }
-            let mut out = [Vec3::ZERO; LANES];
+            let mut out = [[0.0; LANES]; 3];
             shader.fragments(vars, faces, pass, &mut out);
-            let mut bits = pass;
-            while bits != 0 {
-                let lane = bits.trailing_zeros() as usize;
-                bits &= bits - 1;
-                state.blend.apply(&mut color[lane], out[lane]);
-            }
+            state.blend.apply(isa, &out, pass, color);
         }
         kept += pass.count_ones() as u64;
     }
@@ -417,10 +419,14 @@ pub fn point<S: Shader>(
         for (c, dst) in comps[..n].iter_mut().enumerate() {
             dst[0] = p.var.component(c);
         }
-        let mut out = [Vec3::ZERO; LANES];
+        let mut out = [[0.0; LANES]; 3];
         shader.fragments(Lanes::new(&comps[..n]), &[p.face; LANES], 1, &mut out);
         tile.written[y] |= 1 << x;
-        state.blend.apply(&mut tile.color[idx], out[0]);
+        let c = Vec3::new(out[0][0], out[1][0], out[2][0]);
+        match state.blend {
+            Blend::Replace => tile.color[idx] = c,
+            Blend::Add => tile.color[idx] += c,
+        }
     }
     1
 }
@@ -453,7 +459,8 @@ fn interpolate<A: Isa, V: Varyings, F>(
 /// Shades every pixel of the tile that holds a fragment from [`rasterize`] and clears the
 /// pending set; returns the number of pixels shaded.
 #[inline(always)]
-pub fn resolve<S: Shader>(
+pub fn resolve<S: Shader, A: Isa>(
+    isa: A,
     shader: &S,
     tile: &mut TileTarget<'_>,
     scratch: &mut TileScratch<S::Varyings, S::Face>,
@@ -476,19 +483,9 @@ pub fn resolve<S: Shader>(
             let vars = Lanes::new(&scratch.soa[g * n..g * n + n]);
             let faces: &[S::Face; LANES] = scratch.faces[idx..idx + LANES].try_into().unwrap();
             let color: &mut [Vec3; LANES] = (&mut tile.color[idx..idx + LANES]).try_into().unwrap();
-            if mask == 0xFF {
-                // A full run (most of them): the shader writes the tile directly.
-                shader.fragments(vars, faces, mask, color);
-            } else {
-                let mut out = [Vec3::ZERO; LANES];
-                shader.fragments(vars, faces, mask, &mut out);
-                let mut m = mask;
-                while m != 0 {
-                    let lane = m.trailing_zeros() as usize;
-                    m &= m - 1;
-                    color[lane] = out[lane];
-                }
-            }
+            let mut out = [[0.0; LANES]; 3];
+            shader.fragments(vars, faces, mask, &mut out);
+            Blend::Replace.apply(isa, &out, mask, color);
             shaded += mask.count_ones() as u64;
         }
     }

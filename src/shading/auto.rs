@@ -29,7 +29,7 @@ use glam::{Mat4, Vec3};
 
 use super::batch::BatchPlan;
 use super::frequency::SurfaceInputs;
-use super::{Lanes, Shader, LANES};
+use super::{ColorLanes, Lanes, Shader, LANES};
 use crate::brdf::Reflection;
 use crate::light::Light;
 
@@ -291,15 +291,11 @@ impl Shader for AutoShader<'_> {
         v: Lanes<'_, Self::Varyings>,
         faces: &[bool; LANES],
         mask: u8,
-        out: &mut [Vec3; LANES],
+        out: &mut ColorLanes,
     ) {
         let per = (0..LANES).fold(0u8, |m, i| m | (faces[i] as u8) << i) & mask;
-        let [r, g, b] = [v.component(0), v.component(1), v.component(2)];
-        for (i, o) in out.iter_mut().enumerate() {
-            if (mask & !per) >> i & 1 != 0 {
-                *o = Vec3::new(r[i], g[i], b[i]);
-            }
-        }
+        // Every lane gets its vertex colour; the per-fragment lanes are then overwritten.
+        *out = [*v.component(0), *v.component(1), *v.component(2)];
         if per == 0 {
             return;
         }

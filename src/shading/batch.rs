@@ -10,7 +10,7 @@ use std::f32::consts::PI;
 
 use glam::Vec3;
 
-use super::LANES;
+use super::{ColorLanes, LANES};
 use crate::brdf::{Material, Reflection};
 use crate::illumination::{shade, unit_or_zero};
 use crate::light::{Attenuation, Light, Lighting, MIN_DISTANCE};
@@ -143,7 +143,7 @@ impl BatchPlan {
         p: [&L; 3],
         n: [&L; 3],
         mask: u8,
-        out: &mut [Vec3; LANES],
+        out: &mut ColorLanes,
     ) {
         simd::dispatch(ShadeKernel {
             plan: self,
@@ -191,7 +191,7 @@ struct ShadeKernel<'a> {
     p: [&'a L; 3],
     n: [&'a L; 3],
     mask: u8,
-    out: &'a mut [Vec3; LANES],
+    out: &'a mut ColorLanes,
 }
 
 impl simd::Kernel for ShadeKernel<'_> {
@@ -356,21 +356,20 @@ impl simd::Kernel for ShadeKernel<'_> {
         // `f32::clamp` for non-NaN lanes, signed zeros included).
         let ambient = [plan.ambient.x, plan.ambient.y, plan.ambient.z];
         let top = isa.splat(f32::MAX);
-        let c: [[f32; LANES]; 3] = std::array::from_fn(|k| {
+        let write = isa.mask(mask & !odd);
+        for (k, o) in out.iter_mut().enumerate() {
             let c = n_ok.select(acc[k], isa.splat(ambient[k]));
-            c.simd_le(c).select(c.clamp(zero, top), zero).to_array()
-        });
-        for (i, o) in out.iter_mut().enumerate() {
-            if mask >> i & 1 == 0 {
-                continue;
-            }
-            if odd >> i & 1 != 0 {
-                let pi = Vec3::new(p[0].to_array()[i], p[1].to_array()[i], p[2].to_array()[i]);
-                let ni = Vec3::new(n[0].to_array()[i], n[1].to_array()[i], n[2].to_array()[i]);
-                *o = shade(material, lighting, pi, ni, camera.view_dir(pi));
-                continue;
-            }
-            *o = Vec3::new(c[0][i], c[1][i], c[2][i]);
+            let c = c.simd_le(c).select(c.clamp(zero, top), zero);
+            *o = write.select(c, isa.load(*o)).to_array();
+        }
+        let mut rest = mask & odd;
+        while rest != 0 {
+            let i = rest.trailing_zeros() as usize;
+            rest &= rest - 1;
+            let pi = Vec3::new(p[0].to_array()[i], p[1].to_array()[i], p[2].to_array()[i]);
+            let ni = Vec3::new(n[0].to_array()[i], n[1].to_array()[i], n[2].to_array()[i]);
+            let c = shade(material, lighting, pi, ni, camera.view_dir(pi));
+            [out[0][i], out[1][i], out[2][i]] = c.to_array();
         }
     }
 }
@@ -488,7 +487,7 @@ mod tests {
                                 std::array::from_fn(|c| std::array::from_fn(|i| p[i][c]));
                             let nc: [L; 3] =
                                 std::array::from_fn(|c| std::array::from_fn(|i| n[i][c]));
-                            let mut out = [Vec3::splat(-1.0); LANES];
+                            let mut soa = [[-1.0; LANES]; 3];
                             plan.shade(
                                 &material,
                                 &lighting,
@@ -496,8 +495,10 @@ mod tests {
                                 [&pc[0], &pc[1], &pc[2]],
                                 [&nc[0], &nc[1], &nc[2]],
                                 0b1011_1111,
-                                &mut out,
+                                &mut soa,
                             );
+                            let out: [Vec3; LANES] =
+                                std::array::from_fn(|i| Vec3::new(soa[0][i], soa[1][i], soa[2][i]));
                             for i in 0..LANES {
                                 if i == 6 {
                                     assert_eq!(out[i], Vec3::splat(-1.0), "masked lane written");

@@ -7,7 +7,7 @@ use glam::{Mat4, Vec3, Vec4};
 use serde::Deserialize;
 
 use super::batch::BatchPlan;
-use super::{Lanes, Shader, LANES};
+use super::{ColorLanes, Lanes, Shader, LANES};
 use crate::brdf::Material;
 use crate::illumination::shade;
 use crate::light::Lighting;
@@ -95,15 +95,16 @@ impl SurfaceInputs<'_> {
         p: [&[f32; LANES]; 3],
         n: [&[f32; LANES]; 3],
         mask: u8,
-        out: &mut [Vec3; LANES],
+        out: &mut ColorLanes,
     ) {
         match plan {
             Some(plan) => plan.shade(self.material, self.lighting, self.camera, p, n, mask, out),
             None => {
-                for (i, o) in out.iter_mut().enumerate() {
+                for i in 0..LANES {
                     if mask >> i & 1 != 0 {
                         let pi = Vec3::new(p[0][i], p[1][i], p[2][i]);
-                        *o = self.illuminate(pi, Vec3::new(n[0][i], n[1][i], n[2][i]));
+                        let c = self.illuminate(pi, Vec3::new(n[0][i], n[1][i], n[2][i]));
+                        [out[0][i], out[1][i], out[2][i]] = c.to_array();
                     }
                 }
             }
@@ -119,7 +120,7 @@ impl SurfaceInputs<'_> {
     ) -> [Vec3; LANES] {
         let p: [[f32; LANES]; 3] = std::array::from_fn(|c| idx.map(|i| self.positions[i][c]));
         let n: [[f32; LANES]; 3] = std::array::from_fn(|c| idx.map(|i| self.normals[i][c]));
-        let mut out = [Vec3::ZERO; LANES];
+        let mut out = [[0.0; LANES]; 3];
         self.illuminate_lanes(
             plan,
             [&p[0], &p[1], &p[2]],
@@ -127,7 +128,7 @@ impl SurfaceInputs<'_> {
             0xFF,
             &mut out,
         );
-        out
+        std::array::from_fn(|i| Vec3::new(out[0][i], out[1][i], out[2][i]))
     }
 }
 
@@ -195,9 +196,9 @@ impl Shader for FlatShader<'_> {
     }
 
     #[inline(always)]
-    fn fragments(&self, _: Lanes<'_, ()>, faces: &[Vec3; LANES], _: u8, out: &mut [Vec3; LANES]) {
+    fn fragments(&self, _: Lanes<'_, ()>, faces: &[Vec3; LANES], _: u8, out: &mut ColorLanes) {
         // Every lane holds some triangle's colour; the rasterizer keeps only the masked ones.
-        *out = *faces;
+        *out = std::array::from_fn(|c| faces.map(|f| f[c]));
     }
 }
 
@@ -231,11 +232,8 @@ impl Shader for GouraudShader<'_> {
     }
 
     #[inline(always)]
-    fn fragments(&self, c: Lanes<'_, Vec3>, _: &[(); LANES], _: u8, out: &mut [Vec3; LANES]) {
-        let [r, g, b] = [c.component(0), c.component(1), c.component(2)];
-        for (i, o) in out.iter_mut().enumerate() {
-            *o = Vec3::new(r[i], g[i], b[i]);
-        }
+    fn fragments(&self, c: Lanes<'_, Vec3>, _: &[(); LANES], _: u8, out: &mut ColorLanes) {
+        *out = [*c.component(0), *c.component(1), *c.component(2)];
     }
 }
 
@@ -265,7 +263,7 @@ impl Shader for PhongShader<'_> {
         v: Lanes<'_, (Vec3, Vec3)>,
         _: &[(); LANES],
         mask: u8,
-        out: &mut [Vec3; LANES],
+        out: &mut ColorLanes,
     ) {
         self.inputs.illuminate_lanes(
             self.plan.as_ref(),

@@ -17,6 +17,10 @@ use glam::{Vec3, Vec4};
 /// Fragments per [`Shader::fragments`] call: one row of an 8×8 raster block.
 pub const LANES: usize = 8;
 
+/// Colours of [`LANES`] fragments, channel by channel: `rgb[c][i]` is channel `c` (linear R,
+/// G, B) of lane `i` — the layout a vectorised shader computes in.
+pub type ColorLanes = [[f32; LANES]; 3];
+
 /// A programmable vertex + fragment stage, in the spirit of euc's `Pipeline`.
 ///
 /// The rasterizer calls [`Shader::vertex`] once per vertex index, [`Shader::face`] once per
@@ -52,19 +56,21 @@ pub trait Shader: Sync {
     /// Linear RGB colour of a fragment.
     fn fragment(&self, varyings: &Self::Varyings, face: &Self::Face) -> Vec3;
 
-    /// Colours of [`LANES`] neighbouring fragments: lane `i` must be written when bit `i` of
-    /// `mask` is set; the other lanes hold stale (but valid) inputs and may be written or not.
+    /// Colours of [`LANES`] neighbouring fragments into `out` (channel by channel): lane `i`
+    /// must be written when bit `i` of `mask` is set; the other lanes hold stale (but valid)
+    /// inputs and may be written or not (the rasterizer keeps only the masked lanes).
     #[inline(always)]
     fn fragments(
         &self,
         varyings: Lanes<'_, Self::Varyings>,
         faces: &[Self::Face; LANES],
         mask: u8,
-        out: &mut [Vec3; LANES],
+        out: &mut ColorLanes,
     ) {
         for i in 0..LANES {
             if mask >> i & 1 != 0 {
-                out[i] = self.fragment(&varyings.get(i), &faces[i]);
+                let c = self.fragment(&varyings.get(i), &faces[i]);
+                [out[0][i], out[1][i], out[2][i]] = c.to_array();
             }
         }
     }
