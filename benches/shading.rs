@@ -12,7 +12,7 @@ use illume::illumination::shade;
 use illume::light::{
     AreaLight, AreaShape, Attenuation, Cone, DirectionalLight, PointLight, SpotLight,
 };
-use illume::shading::{BatchPlan, LANES};
+use illume::shading::{BatchPlan, BatchRun, LANES};
 use illume::{Camera, Light, Lighting, Material};
 
 fn materials() -> Vec<(&'static str, Material)> {
@@ -163,6 +163,40 @@ fn bench(c: &mut Criterion) {
                             &mut out,
                         );
                         acc += Vec3::from_array(out.map(|c| c.iter().sum()));
+                    }
+                    acc
+                })
+            });
+            // Two runs per call, interleaved (what the resolve pass does).
+            g.bench_function(format!("{mn}/{ln}/pairs"), |b| {
+                b.iter(|| {
+                    let mut acc = Vec3::ZERO;
+                    let mut out = [[[0.0f32; LANES]; 3]; 2];
+                    for pair in lanes.chunks_exact(2) {
+                        let [oa, ob] = &mut out;
+                        let [[pa, na], [pb, nb]] = [&pair[0], &pair[1]];
+                        plan.shade_pair(
+                            std::hint::black_box(&m),
+                            &lighting,
+                            &camera,
+                            [
+                                BatchRun {
+                                    p: [&pa[0], &pa[1], &pa[2]],
+                                    n: [&na[0], &na[1], &na[2]],
+                                    mask: 0xFF,
+                                    out: oa,
+                                },
+                                BatchRun {
+                                    p: [&pb[0], &pb[1], &pb[2]],
+                                    n: [&nb[0], &nb[1], &nb[2]],
+                                    mask: 0xFF,
+                                    out: ob,
+                                },
+                            ],
+                        );
+                        for o in &out {
+                            acc += Vec3::from_array(o.map(|c| c.iter().sum()));
+                        }
                     }
                     acc
                 })

@@ -375,7 +375,7 @@ impl<S: Shader> simd::Kernel for TileKernel<'_, '_, S> {
             for &k in &ch.bins.lists[tile] {
                 kept += if k & POINT != 0 {
                     let p = &ch.points[(k & !POINT) as usize];
-                    raster::point(shader, p, &mut target, state, scratch)
+                    raster::point(isa, shader, p, &mut target, state, scratch)
                 } else {
                     let tri = &ch.tris[k as usize];
                     raster::rasterize(isa, shader, tri, &mut target, state, scratch)

@@ -11,7 +11,7 @@ use glam::Vec3;
 use super::bin::{classify, Coverage};
 use super::framebuffer::{TILE, TILE_PIXELS};
 use super::setup::{Point, Triangle, HALF, ONE};
-use crate::shading::{ColorLanes, Lanes, Shader, Varyings, LANES, MAX_COMPONENTS};
+use crate::shading::{ColorLanes, Lanes, Run, Shader, Varyings, LANES, MAX_COMPONENTS};
 
 use crate::simd::{Float, Int, Isa, Mask};
 
@@ -340,7 +340,7 @@ fn block<S: Shader, A: Isa, const FULL: bool, const DEFER: bool>(
             let (vars, faces) = (Lanes::new(&comps[..n]), &[tri.face; LANES]);
             let color: &mut [Vec3; LANES] = (&mut tile.color[idx..idx + LANES]).try_into().unwrap();
             let mut out = [[0.0; LANES]; 3];
-            shader.fragments(vars, faces, pass, &mut out);
+            shader.fragments(isa, vars, faces, pass, &mut out);
             state.blend.apply(isa, &out, pass, color);
         }
         kept += pass.count_ones() as u64;
@@ -382,7 +382,8 @@ fn store<S: Shader, A: Isa>(
 /// one-sample triangle; returns 1 if it passed the depth test. Same effect as rasterizing
 /// the triangle ([`Point::of`] computes the fragment as [`rasterize`] would).
 #[inline(always)]
-pub fn point<S: Shader>(
+pub fn point<S: Shader, A: Isa>(
+    isa: A,
     shader: &S,
     p: &Point<S::Varyings, S::Face>,
     tile: &mut TileTarget<'_>,
@@ -420,7 +421,7 @@ pub fn point<S: Shader>(
             dst[0] = p.var.component(c);
         }
         let mut out = [[0.0; LANES]; 3];
-        shader.fragments(Lanes::new(&comps[..n]), &[p.face; LANES], 1, &mut out);
+        shader.fragments(isa, Lanes::new(&comps[..n]), &[p.face; LANES], 1, &mut out);
         tile.written[y] |= 1 << x;
         let c = Vec3::new(out[0][0], out[1][0], out[2][0]);
         match state.blend {
@@ -465,29 +466,48 @@ pub fn resolve<S: Shader, A: Isa>(
     tile: &mut TileTarget<'_>,
     scratch: &mut TileScratch<S::Varyings, S::Face>,
 ) -> u64 {
+    let n = S::Varyings::COMPONENTS;
     let mut shaded = 0;
+    // Runs are shaded two at a time (`fragments_pair`); `waiting` holds the first of a pair.
+    let mut waiting: Option<(usize, u8)> = None;
+    let mut outs = [[[0.0; LANES]; 3]; 2];
     for (y, pending) in scratch.pending.iter_mut().enumerate() {
         let bits = std::mem::take(pending);
         if bits == 0 {
             continue;
         }
         tile.written[y] |= bits;
+        shaded += bits.count_ones() as u64;
         for g in 0..(TILE as usize / LANES) {
             let mask = (bits >> (g * LANES)) as u8;
             if mask == 0 {
                 continue;
             }
             let idx = y * TILE as usize + g * LANES;
-            let n = S::Varyings::COMPONENTS;
-            let g = idx / LANES;
-            let vars = Lanes::new(&scratch.soa[g * n..g * n + n]);
-            let faces: &[S::Face; LANES] = scratch.faces[idx..idx + LANES].try_into().unwrap();
-            let color: &mut [Vec3; LANES] = (&mut tile.color[idx..idx + LANES]).try_into().unwrap();
-            let mut out = [[0.0; LANES]; 3];
-            shader.fragments(vars, faces, mask, &mut out);
-            Blend::Replace.apply(isa, &out, mask, color);
-            shaded += mask.count_ones() as u64;
+            let Some((first, first_mask)) = waiting.take() else {
+                waiting = Some((idx, mask));
+                continue;
+            };
+            let [oa, ob] = &mut outs;
+            let run = |idx: usize, mask: u8, out| Run {
+                varyings: Lanes::new(&scratch.soa[idx / LANES * n..idx / LANES * n + n]),
+                faces: scratch.faces[idx..idx + LANES].try_into().unwrap(),
+                mask,
+                out,
+            };
+            shader.fragments_pair(isa, [run(first, first_mask, oa), run(idx, mask, ob)]);
+            for (i, m, out) in [(first, first_mask, &outs[0]), (idx, mask, &outs[1])] {
+                let color: &mut [Vec3; LANES] = (&mut tile.color[i..i + LANES]).try_into().unwrap();
+                Blend::Replace.apply(isa, out, m, color);
+            }
         }
+    }
+    if let Some((idx, mask)) = waiting {
+        let vars = Lanes::new(&scratch.soa[idx / LANES * n..idx / LANES * n + n]);
+        let faces: &[S::Face; LANES] = scratch.faces[idx..idx + LANES].try_into().unwrap();
+        shader.fragments(isa, vars, faces, mask, &mut outs[0]);
+        let color: &mut [Vec3; LANES] = (&mut tile.color[idx..idx + LANES]).try_into().unwrap();
+        Blend::Replace.apply(isa, &outs[0], mask, color);
     }
     shaded
 }

@@ -32,6 +32,7 @@ use super::frequency::SurfaceInputs;
 use super::{ColorLanes, Lanes, Shader, LANES};
 use crate::brdf::Reflection;
 use crate::light::Light;
+use crate::simd::Isa;
 
 /// Screen area (pixels²) below which a triangle is always shaded per vertex.
 pub const SMALL_PX: f32 = 2.0;
@@ -286,8 +287,9 @@ impl Shader for AutoShader<'_> {
     }
 
     #[inline(always)]
-    fn fragments(
+    fn fragments<A: Isa>(
         &self,
+        isa: A,
         v: Lanes<'_, Self::Varyings>,
         faces: &[bool; LANES],
         mask: u8,
@@ -300,6 +302,7 @@ impl Shader for AutoShader<'_> {
             return;
         }
         self.s.illuminate_lanes(
+            isa,
             self.plan.as_ref(),
             [v.component(3), v.component(4), v.component(5)],
             [v.component(6), v.component(7), v.component(8)],

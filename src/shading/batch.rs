@@ -16,6 +16,7 @@ use crate::illumination::{shade, unit_or_zero};
 use crate::light::{Attenuation, Light, Lighting, MIN_DISTANCE};
 use crate::scene::{Camera, Projection};
 use crate::simd::{self, Float, Isa, Mask};
+use std::ops::{Add, AddAssign, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
 type L = [f32; LANES];
 
@@ -150,54 +151,226 @@ impl BatchPlan {
             material,
             lighting,
             camera,
-            p,
-            n,
-            mask,
-            out,
+            groups: [BatchRun { p, n, mask, out }],
         })
+    }
+
+    /// [`BatchPlan::shade`] for two runs of [`LANES`] fragments at once, each with its own
+    /// inputs, mask and output. Same results as two calls; faster, because the two runs'
+    /// instructions are interleaved, so one run's long dependency chains (square roots,
+    /// divisions, the power's squarings) overlap the other's work.
+    #[inline(always)]
+    pub fn shade_pair(
+        &self,
+        material: &Material,
+        lighting: &Lighting,
+        camera: &Camera,
+        runs: [BatchRun<'_>; 2],
+    ) {
+        simd::dispatch(ShadeKernel {
+            plan: self,
+            material,
+            lighting,
+            camera,
+            groups: runs,
+        })
+    }
+}
+
+impl BatchPlan {
+    /// [`BatchPlan::shade`] for `G` runs with the vectors of `isa`, for code already
+    /// running inside [`simd::dispatch`] (the tile raster): no second dispatch.
+    #[inline(always)]
+    pub fn shade_runs<A: Isa, const G: usize>(
+        &self,
+        isa: A,
+        material: &Material,
+        lighting: &Lighting,
+        camera: &Camera,
+        runs: [BatchRun<'_>; G],
+    ) {
+        simd::Kernel::run(
+            ShadeKernel {
+                plan: self,
+                material,
+                lighting,
+                camera,
+                groups: runs,
+            },
+            isa,
+        )
+    }
+}
+
+/// One run of [`LANES`] fragments for [`BatchPlan::shade_pair`]: positions and normals
+/// (component arrays), the lanes to shade, where their colours go.
+pub struct BatchRun<'a> {
+    /// Positions, component by component.
+    pub p: [&'a L; 3],
+    /// Normals (not necessarily unit), component by component.
+    pub n: [&'a L; 3],
+    /// Lanes to shade.
+    pub mask: u8,
+    /// Colours of the shaded lanes.
+    pub out: &'a mut ColorLanes,
+}
+
+/// `G` vectors side by side, one per run: each operation applies to all of them, so the
+/// compiler emits the runs' independent instructions next to each other.
+#[derive(Clone, Copy)]
+struct V<T, const G: usize>([T; G]);
+
+/// `[f(a[0], 0), f(a[1], 1), …]`. Not `array::map` or `from_fn`: those are not always inlined,
+/// and an operation left outside the instruction set's clone cannot inline its intrinsics.
+#[inline(always)]
+fn each<T: Copy, U: Copy, const G: usize>(a: [T; G], f: impl Fn(T, usize) -> U) -> [U; G] {
+    let mut r = [f(a[0], 0); G];
+    for g in 1..G {
+        r[g] = f(a[g], g);
+    }
+    r
+}
+
+macro_rules! v_op {
+    ($tr:ident, $f:ident, $bound:ident) => {
+        impl<T: $bound<Output = T> + Copy, const G: usize> $tr for V<T, G> {
+            type Output = Self;
+            #[inline(always)]
+            fn $f(self, o: Self) -> Self {
+                V(each(self.0, |x, g| x.$f(o.0[g])))
+            }
+        }
+    };
+}
+v_op!(Add, add, Add);
+v_op!(Sub, sub, Sub);
+v_op!(Mul, mul, Mul);
+v_op!(Div, div, Div);
+v_op!(BitAnd, bitand, BitAnd);
+v_op!(BitOr, bitor, BitOr);
+
+impl<T: Neg<Output = T> + Copy, const G: usize> Neg for V<T, G> {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        V(each(self.0, |x, _| -x))
+    }
+}
+impl<T: Not<Output = T> + Copy, const G: usize> Not for V<T, G> {
+    type Output = Self;
+    #[inline(always)]
+    fn not(self) -> Self {
+        V(each(self.0, |x, _| !x))
+    }
+}
+impl<T: Add<Output = T> + Copy, const G: usize> AddAssign for V<T, G> {
+    #[inline(always)]
+    fn add_assign(&mut self, o: Self) {
+        *self = *self + o;
+    }
+}
+
+/// The lane-wise operations of [`Float`], run by run.
+impl<F: Float, const G: usize> V<F, G> {
+    #[inline(always)]
+    fn map2<T: Copy>(self, o: Self, f: impl Fn(F, F) -> T) -> V<T, G> {
+        V(each(self.0, |x, g| f(x, o.0[g])))
+    }
+    #[inline(always)]
+    fn simd_lt(self, o: Self) -> V<F::M, G> {
+        self.map2(o, F::simd_lt)
+    }
+    #[inline(always)]
+    fn simd_le(self, o: Self) -> V<F::M, G> {
+        self.map2(o, F::simd_le)
+    }
+    #[inline(always)]
+    fn simd_gt(self, o: Self) -> V<F::M, G> {
+        self.map2(o, F::simd_gt)
+    }
+    #[inline(always)]
+    fn simd_ge(self, o: Self) -> V<F::M, G> {
+        self.map2(o, F::simd_ge)
+    }
+    #[inline(always)]
+    fn is_finite(self) -> V<F::M, G> {
+        V(each(self.0, |x, _| x.is_finite()))
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        V(each(self.0, |x, _| x.sqrt()))
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        V(each(self.0, |x, _| x.abs()))
+    }
+    #[inline(always)]
+    fn min(self, o: Self) -> Self {
+        self.map2(o, F::min)
+    }
+    #[inline(always)]
+    fn max(self, o: Self) -> Self {
+        self.map2(o, F::max)
+    }
+    #[inline(always)]
+    fn clamp(self, lo: Self, hi: Self) -> Self {
+        V(each(self.0, |x, g| x.clamp(lo.0[g], hi.0[g])))
+    }
+}
+
+/// [`Mask`] run by run.
+impl<M: Mask, const G: usize> V<M, G>
+where
+    M::F: Copy,
+{
+    #[inline(always)]
+    fn select(self, t: V<M::F, G>, f: V<M::F, G>) -> V<M::F, G> {
+        V(each(self.0, |m, g| m.select(t.0[g], f.0[g])))
+    }
+    #[inline(always)]
+    fn to_bitmask(self) -> [u8; G] {
+        each(self.0, |m, _| m.to_bitmask())
     }
 }
 
 /// `a·b` lane by lane, summed in glam's order.
 #[inline(always)]
-fn dot<F: Float>(a: [F; 3], b: [F; 3]) -> F {
+fn dot<F: Copy + Add<Output = F> + Mul<Output = F>>(a: [F; 3], b: [F; 3]) -> F {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 /// [`Attenuation::factor`], lane by lane.
 #[inline(always)]
-fn attenuation_factor<A: Isa>(isa: A, a: Attenuation, d: A::F) -> A::F {
-    let (zero, one) = (isa.splat(0.0), isa.splat(1.0));
+fn attenuation_factor<A: Isa, const G: usize>(isa: A, a: Attenuation, d: V<A::F, G>) -> V<A::F, G> {
+    let splat = |x: f32| V([isa.splat(x); G]);
+    let (zero, one) = (splat(0.0), splat(1.0));
     match a {
         Attenuation::None => one,
         Attenuation::Polynomial { c1, c2, c3 } => {
-            let denom = isa.splat(c1) + isa.splat(c2) * d + isa.splat(c3) * d * d;
+            let denom = splat(c1) + splat(c2) * d + splat(c3) * d * d;
             let near = denom.simd_ge(zero).select(one, zero);
             denom.simd_gt(one).select(one / denom, near)
         }
         Attenuation::InverseSquare => {
-            let d = d.max(isa.splat(MIN_DISTANCE));
+            let d = d.max(splat(MIN_DISTANCE));
             one / (d * d)
         }
     }
 }
 
-/// [`BatchPlan::shade`]'s arguments, for [`simd::dispatch`].
-struct ShadeKernel<'a> {
+/// [`BatchPlan::shade`]'s arguments for `G` runs, for [`simd::dispatch`].
+struct ShadeKernel<'a, const G: usize> {
     plan: &'a BatchPlan,
     material: &'a Material,
     lighting: &'a Lighting,
     camera: &'a Camera,
-    p: [&'a L; 3],
-    n: [&'a L; 3],
-    mask: u8,
-    out: &'a mut ColorLanes,
+    groups: [BatchRun<'a>; G],
 }
 
-impl simd::Kernel for ShadeKernel<'_> {
+impl<const G: usize> simd::Kernel for ShadeKernel<'_, G> {
     type Output = ();
 
-    /// [`BatchPlan::shade`] with the vectors of `isa`.
+    /// [`BatchPlan::shade`] with the vectors of `isa`, the `G` runs side by side.
     #[inline(always)]
     fn run<A: Isa>(self, isa: A) {
         let ShadeKernel {
@@ -205,15 +378,17 @@ impl simd::Kernel for ShadeKernel<'_> {
             material,
             lighting,
             camera,
-            p,
-            n,
-            mask,
-            out,
+            groups,
         } = self;
-        let zero = isa.splat(0.0);
-        let one = isa.splat(1.0);
-        let p = p.map(|c| isa.load(*c));
-        let n = n.map(|c| isa.load(*c));
+        let splat = |x: f32| V([isa.splat(x); G]);
+        let zero = splat(0.0);
+        let one = splat(1.0);
+        let p: [V<A::F, G>; 3] = each([0, 1, 2], |c, _| {
+            V(each(groups.each_ref(), |r, _| isa.load(*r.p[c])))
+        });
+        let n: [V<A::F, G>; 3] = each([0, 1, 2], |c, _| {
+            V(each(groups.each_ref(), |r, _| isa.load(*r.n[c])))
+        });
         // N normalised as glam's `try_normalize` does; invalid lanes get the ambient term only.
         let rcp = one / dot(n, n).sqrt();
         let n_ok = rcp.is_finite() & rcp.simd_gt(zero);
@@ -225,38 +400,36 @@ impl simd::Kernel for ShadeKernel<'_> {
         let has_spec = !matches!(plan.lobe, Lobe::None);
         let (v, odd) = match plan.ortho_v {
             // Lambert never reads V.
-            _ if !has_spec => ([zero; 3], 0),
+            _ if !has_spec => ([zero; 3], [0; G]),
             Some(ov) => (
-                [isa.splat(ov.x), isa.splat(ov.y), isa.splat(ov.z)],
-                if ov == Vec3::ZERO { 0xFF } else { 0 },
+                [splat(ov.x), splat(ov.y), splat(ov.z)],
+                [if ov == Vec3::ZERO { 0xFF } else { 0 }; G],
             ),
             None => {
                 let d = [
-                    isa.splat(plan.eye.x) - p[0],
-                    isa.splat(plan.eye.y) - p[1],
-                    isa.splat(plan.eye.z) - p[2],
+                    splat(plan.eye.x) - p[0],
+                    splat(plan.eye.y) - p[1],
+                    splat(plan.eye.z) - p[2],
                 ];
                 let rcp = one / dot(d, d).sqrt();
                 let ok = rcp.is_finite() & rcp.simd_gt(zero);
                 let v = d.map(|c| c * rcp);
-                let unit = (dot(v, v) - one).abs().simd_le(isa.splat(1e-6));
-                (v, !(ok & unit).to_bitmask())
+                let unit = (dot(v, v) - one).abs().simd_le(splat(1e-6));
+                (v, (!(ok & unit)).to_bitmask())
             }
         };
         // Σ starts from the ambient term Ia·ka, as in the scalar path.
         let mut acc = [
-            isa.splat(plan.ambient.x),
-            isa.splat(plan.ambient.y),
-            isa.splat(plan.ambient.z),
+            splat(plan.ambient.x),
+            splat(plan.ambient.y),
+            splat(plan.ambient.z),
         ];
         let phong = matches!(plan.lobe, Lobe::Phong);
         for light in &plan.lights {
             let (l, f, intensity) = match *light {
-                BatchLight::Directional { l, intensity } => (
-                    [isa.splat(l.x), isa.splat(l.y), isa.splat(l.z)],
-                    one,
-                    intensity,
-                ),
+                BatchLight::Directional { l, intensity } => {
+                    ([splat(l.x), splat(l.y), splat(l.z)], one, intensity)
+                }
                 BatchLight::Point {
                     position,
                     intensity,
@@ -264,9 +437,9 @@ impl simd::Kernel for ShadeKernel<'_> {
                 } => {
                     // `light::toward`: L = (P_light − p)/d, none when d is 0 or not finite.
                     let to = [
-                        isa.splat(position.x) - p[0],
-                        isa.splat(position.y) - p[1],
-                        isa.splat(position.z) - p[2],
+                        splat(position.x) - p[0],
+                        splat(position.y) - p[1],
+                        splat(position.z) - p[2],
                     ];
                     let d = dot(to, to).sqrt();
                     let l = to.map(|c| c / d);
@@ -285,7 +458,7 @@ impl simd::Kernel for ShadeKernel<'_> {
             let flip = if plan.two_sided {
                 cos0.simd_lt(zero)
             } else {
-                isa.mask(0)
+                V([isa.mask(0); G])
             };
             let cos = flip.select(-cos0, cos0);
             let lit = cos.simd_gt(zero); // false for NaN too
@@ -294,7 +467,7 @@ impl simd::Kernel for ShadeKernel<'_> {
                 zero
             } else if phong {
                 // R = 2(N·L)N − L (eq. 16.12), then R·V.
-                let k = isa.splat(2.0) * cos;
+                let k = splat(2.0) * cos;
                 let r = [k * nx[0] - l[0], k * nx[1] - l[1], k * nx[2] - l[2]];
                 dot(r, v)
             } else {
@@ -317,15 +490,15 @@ impl simd::Kernel for ShadeKernel<'_> {
                         // fragments lie far down the lobe. One test up front instead of one
                         // per squaring keeps the dependency chain short. The error is below
                         // 1e-30, far below what 8 bits (or the tests) can see.
-                        let x = x.simd_lt(isa.splat(tiny)).select(zero, x);
+                        let x = x.simd_lt(splat(tiny)).select(zero, x);
                         let (mut y, mut b, mut k) = (one, x, e);
                         while k > 0 {
                             if k & 1 == 1 {
-                                y *= b;
+                                y = y * b;
                             }
                             k >>= 1;
                             if k > 0 {
-                                b *= b;
+                                b = b * b;
                             }
                         }
                         if e > 0 {
@@ -334,20 +507,20 @@ impl simd::Kernel for ShadeKernel<'_> {
                             y
                         }
                     }
-                    Exponent::Real(e) => {
+                    Exponent::Real(e) => V(each(x.0, |x, _| {
                         let mut a = x.to_array();
                         for s in a.iter_mut() {
                             let y = if *s <= 0.0 && e > 0.0 { 0.0 } else { s.powf(e) };
                             *s = if y.is_finite() { y } else { 0.0 };
                         }
                         isa.load(a)
-                    }
-                } * isa.splat(plan.norm);
+                    })),
+                } * splat(plan.norm);
             }
             for c in 0..3 {
                 // Ip·f_att·(kd·(N·L) + ks·lobe), eq. 16.14.
-                let t = (isa.splat(intensity[c]) * f)
-                    * (isa.splat(plan.kd[c]) * diffuse + isa.splat(plan.ks[c]) * spec);
+                let t = (splat(intensity[c]) * f)
+                    * (splat(plan.kd[c]) * diffuse + splat(plan.ks[c]) * spec);
                 acc[c] += lit.select(t, zero);
             }
         }
@@ -355,21 +528,24 @@ impl simd::Kernel for ShadeKernel<'_> {
         // at once: NaN → 0, else clamped to [0, f32::MAX] (x86 min/max order gives exactly
         // `f32::clamp` for non-NaN lanes, signed zeros included).
         let ambient = [plan.ambient.x, plan.ambient.y, plan.ambient.z];
-        let top = isa.splat(f32::MAX);
-        let write = isa.mask(mask & !odd);
-        for (k, o) in out.iter_mut().enumerate() {
-            let c = n_ok.select(acc[k], isa.splat(ambient[k]));
-            let c = c.simd_le(c).select(c.clamp(zero, top), zero);
-            *o = write.select(c, isa.load(*o)).to_array();
-        }
-        let mut rest = mask & odd;
-        while rest != 0 {
-            let i = rest.trailing_zeros() as usize;
-            rest &= rest - 1;
-            let pi = Vec3::new(p[0].to_array()[i], p[1].to_array()[i], p[2].to_array()[i]);
-            let ni = Vec3::new(n[0].to_array()[i], n[1].to_array()[i], n[2].to_array()[i]);
-            let c = shade(material, lighting, pi, ni, camera.view_dir(pi));
-            [out[0][i], out[1][i], out[2][i]] = c.to_array();
+        let top = splat(f32::MAX);
+        for (g, run) in groups.into_iter().enumerate() {
+            let write = isa.mask(run.mask & !odd[g]);
+            for (k, o) in run.out.iter_mut().enumerate() {
+                let c = n_ok.0[g].select(acc[k].0[g], isa.splat(ambient[k]));
+                let c = c.simd_le(c).select(c.clamp(zero.0[g], top.0[g]), zero.0[g]);
+                *o = write.select(c, isa.load(*o)).to_array();
+            }
+            let mut rest = run.mask & odd[g];
+            while rest != 0 {
+                let i = rest.trailing_zeros() as usize;
+                rest &= rest - 1;
+                let lane = |v: &[V<A::F, G>; 3]| v.map(|c| c.0[g].to_array()[i]);
+                let pi = Vec3::from_array(lane(&p));
+                let ni = Vec3::from_array(lane(&n));
+                let c = shade(material, lighting, pi, ni, camera.view_dir(pi));
+                [run.out[0][i], run.out[1][i], run.out[2][i]] = c.to_array();
+            }
         }
     }
 }
@@ -497,6 +673,45 @@ mod tests {
                                 0b1011_1111,
                                 &mut soa,
                             );
+                            // Two runs at once = the two runs alone, bit for bit: this
+                            // run, and its lanes reversed under another mask.
+                            let rev = |a: &L| std::array::from_fn(|i| a[LANES - 1 - i]);
+                            let (pr, nr): ([L; 3], [L; 3]) =
+                                (pc.map(|c| rev(&c)), nc.map(|c| rev(&c)));
+                            let mut alone = [[-2.0; LANES]; 3];
+                            plan.shade(
+                                &material,
+                                &lighting,
+                                &camera,
+                                [&pr[0], &pr[1], &pr[2]],
+                                [&nr[0], &nr[1], &nr[2]],
+                                0b0101_1010,
+                                &mut alone,
+                            );
+                            let mut pair = [[[-1.0; LANES]; 3], [[-2.0; LANES]; 3]];
+                            let [pa, pb] = &mut pair;
+                            plan.shade_pair(
+                                &material,
+                                &lighting,
+                                &camera,
+                                [
+                                    BatchRun {
+                                        p: [&pc[0], &pc[1], &pc[2]],
+                                        n: [&nc[0], &nc[1], &nc[2]],
+                                        mask: 0b1011_1111,
+                                        out: pa,
+                                    },
+                                    BatchRun {
+                                        p: [&pr[0], &pr[1], &pr[2]],
+                                        n: [&nr[0], &nr[1], &nr[2]],
+                                        mask: 0b0101_1010,
+                                        out: pb,
+                                    },
+                                ],
+                            );
+                            let bits = |c: &ColorLanes| c.map(|l| l.map(f32::to_bits));
+                            assert_eq!(bits(&pair[0]), bits(&soa), "pair, first run");
+                            assert_eq!(bits(&pair[1]), bits(&alone), "pair, second run");
                             let out: [Vec3; LANES] =
                                 std::array::from_fn(|i| Vec3::new(soa[0][i], soa[1][i], soa[2][i]));
                             for i in 0..LANES {

@@ -6,12 +6,13 @@
 use glam::{Mat4, Vec3, Vec4};
 use serde::Deserialize;
 
-use super::batch::BatchPlan;
-use super::{ColorLanes, Lanes, Shader, LANES};
+use super::batch::{BatchPlan, BatchRun};
+use super::{ColorLanes, Lanes, Run, Shader, LANES};
 use crate::brdf::Material;
 use crate::illumination::shade;
 use crate::light::Lighting;
 use crate::scene::Camera;
+use crate::simd::{self, Isa};
 
 /// Where the illumination equation is evaluated.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
@@ -89,8 +90,9 @@ impl SurfaceInputs<'_> {
     /// [`Self::illuminate`] for the lanes `mask` of positions `p` and normals `n` (component
     /// arrays): through `plan` when there is one, else lane by lane.
     #[inline(always)]
-    pub(crate) fn illuminate_lanes(
+    pub(crate) fn illuminate_lanes<A: Isa>(
         &self,
+        isa: A,
         plan: Option<&BatchPlan>,
         p: [&[f32; LANES]; 3],
         n: [&[f32; LANES]; 3],
@@ -98,7 +100,10 @@ impl SurfaceInputs<'_> {
         out: &mut ColorLanes,
     ) {
         match plan {
-            Some(plan) => plan.shade(self.material, self.lighting, self.camera, p, n, mask, out),
+            Some(plan) => {
+                let run = BatchRun { p, n, mask, out };
+                plan.shade_runs(isa, self.material, self.lighting, self.camera, [run])
+            }
             None => {
                 for i in 0..LANES {
                     if mask >> i & 1 != 0 {
@@ -106,6 +111,24 @@ impl SurfaceInputs<'_> {
                         let c = self.illuminate(pi, Vec3::new(n[0][i], n[1][i], n[2][i]));
                         [out[0][i], out[1][i], out[2][i]] = c.to_array();
                     }
+                }
+            }
+        }
+    }
+
+    /// [`Self::illuminate_lanes`] for two runs, interleaved through `plan` when there is one.
+    #[inline(always)]
+    pub(crate) fn illuminate_pair<A: Isa>(
+        &self,
+        isa: A,
+        plan: Option<&BatchPlan>,
+        runs: [BatchRun<'_>; 2],
+    ) {
+        match plan {
+            Some(plan) => plan.shade_runs(isa, self.material, self.lighting, self.camera, runs),
+            None => {
+                for r in runs {
+                    self.illuminate_lanes(isa, None, r.p, r.n, r.mask, r.out);
                 }
             }
         }
@@ -121,13 +144,36 @@ impl SurfaceInputs<'_> {
         let p: [[f32; LANES]; 3] = std::array::from_fn(|c| idx.map(|i| self.positions[i][c]));
         let n: [[f32; LANES]; 3] = std::array::from_fn(|c| idx.map(|i| self.normals[i][c]));
         let mut out = [[0.0; LANES]; 3];
-        self.illuminate_lanes(
+        // Outside the tile raster: the batch path picks its instruction set here.
+        struct Kernel<'a, 'b> {
+            s: &'a SurfaceInputs<'b>,
+            plan: Option<&'a BatchPlan>,
+            p: &'a [[f32; LANES]; 3],
+            n: &'a [[f32; LANES]; 3],
+            out: &'a mut ColorLanes,
+        }
+        impl simd::Kernel for Kernel<'_, '_> {
+            type Output = ();
+            #[inline(always)]
+            fn run<A: Isa>(self, isa: A) {
+                let (p, n) = (self.p, self.n);
+                self.s.illuminate_lanes(
+                    isa,
+                    self.plan,
+                    [&p[0], &p[1], &p[2]],
+                    [&n[0], &n[1], &n[2]],
+                    0xFF,
+                    self.out,
+                );
+            }
+        }
+        simd::dispatch(Kernel {
+            s: self,
             plan,
-            [&p[0], &p[1], &p[2]],
-            [&n[0], &n[1], &n[2]],
-            0xFF,
-            &mut out,
-        );
+            p: &p,
+            n: &n,
+            out: &mut out,
+        });
         std::array::from_fn(|i| Vec3::new(out[0][i], out[1][i], out[2][i]))
     }
 }
@@ -196,7 +242,14 @@ impl Shader for FlatShader<'_> {
     }
 
     #[inline(always)]
-    fn fragments(&self, _: Lanes<'_, ()>, faces: &[Vec3; LANES], _: u8, out: &mut ColorLanes) {
+    fn fragments<A: Isa>(
+        &self,
+        _: A,
+        _: Lanes<'_, ()>,
+        faces: &[Vec3; LANES],
+        _: u8,
+        out: &mut ColorLanes,
+    ) {
         // Every lane holds some triangle's colour; the rasterizer keeps only the masked ones.
         *out = std::array::from_fn(|c| faces.map(|f| f[c]));
     }
@@ -232,7 +285,14 @@ impl Shader for GouraudShader<'_> {
     }
 
     #[inline(always)]
-    fn fragments(&self, c: Lanes<'_, Vec3>, _: &[(); LANES], _: u8, out: &mut ColorLanes) {
+    fn fragments<A: Isa>(
+        &self,
+        _: A,
+        c: Lanes<'_, Vec3>,
+        _: &[(); LANES],
+        _: u8,
+        out: &mut ColorLanes,
+    ) {
         *out = [*c.component(0), *c.component(1), *c.component(2)];
     }
 }
@@ -258,19 +318,35 @@ impl Shader for PhongShader<'_> {
     }
 
     #[inline(always)]
-    fn fragments(
+    fn fragments<A: Isa>(
         &self,
+        isa: A,
         v: Lanes<'_, (Vec3, Vec3)>,
         _: &[(); LANES],
         mask: u8,
         out: &mut ColorLanes,
     ) {
         self.inputs.illuminate_lanes(
+            isa,
             self.plan.as_ref(),
             [v.component(0), v.component(1), v.component(2)],
             [v.component(3), v.component(4), v.component(5)],
             mask,
             out,
         );
+    }
+
+    #[inline(always)]
+    fn fragments_pair<A: Isa>(&self, isa: A, runs: [Run<'_, (Vec3, Vec3), ()>; 2]) {
+        let [a, b] = runs.map(|r| {
+            let v = r.varyings;
+            BatchRun {
+                p: [v.component(0), v.component(1), v.component(2)],
+                n: [v.component(3), v.component(4), v.component(5)],
+                mask: r.mask,
+                out: r.out,
+            }
+        });
+        self.inputs.illuminate_pair(isa, self.plan.as_ref(), [a, b]);
     }
 }

@@ -8,11 +8,13 @@ mod frequency;
 mod varyings;
 
 pub use auto::{prefers_fragments, AutoShader, DEFAULT_BUDGET};
-pub use batch::BatchPlan;
+pub use batch::{BatchPlan, BatchRun};
 pub use frequency::{FlatShader, Frequency, GouraudShader, PhongShader, SurfaceInputs};
 pub use varyings::{Lanes, Varyings, MAX_COMPONENTS};
 
 use glam::{Vec3, Vec4};
+
+use crate::simd::Isa;
 
 /// Fragments per [`Shader::fragments`] call: one row of an 8×8 raster block.
 pub const LANES: usize = 8;
@@ -20,6 +22,19 @@ pub const LANES: usize = 8;
 /// Colours of [`LANES`] fragments, channel by channel: `rgb[c][i]` is channel `c` (linear R,
 /// G, B) of lane `i` — the layout a vectorised shader computes in.
 pub type ColorLanes = [[f32; LANES]; 3];
+
+/// One run of [`LANES`] fragments for [`Shader::fragments_pair`]: the arguments of one
+/// [`Shader::fragments`] call.
+pub struct Run<'a, V, F> {
+    /// Interpolated varyings.
+    pub varyings: Lanes<'a, V>,
+    /// Per-face values.
+    pub faces: &'a [F; LANES],
+    /// Lanes to shade.
+    pub mask: u8,
+    /// Their colours.
+    pub out: &'a mut ColorLanes,
+}
 
 /// A programmable vertex + fragment stage, in the spirit of euc's `Pipeline`.
 ///
@@ -59,9 +74,12 @@ pub trait Shader: Sync {
     /// Colours of [`LANES`] neighbouring fragments into `out` (channel by channel): lane `i`
     /// must be written when bit `i` of `mask` is set; the other lanes hold stale (but valid)
     /// inputs and may be written or not (the rasterizer keeps only the masked lanes).
+    /// `isa` is the instruction set the rasterizer runs on ([`crate::simd::dispatch`]): a
+    /// vectorised shader computes with its vectors, compiled into the same clone.
     #[inline(always)]
-    fn fragments(
+    fn fragments<A: Isa>(
         &self,
+        _isa: A,
         varyings: Lanes<'_, Self::Varyings>,
         faces: &[Self::Face; LANES],
         mask: u8,
@@ -72,6 +90,16 @@ pub trait Shader: Sync {
                 let c = self.fragment(&varyings.get(i), &faces[i]);
                 [out[0][i], out[1][i], out[2][i]] = c.to_array();
             }
+        }
+    }
+
+    /// [`Shader::fragments`] for two runs (the resolve pass shades a tile's runs in pairs).
+    /// Its default makes the two calls; a shader with long dependency chains overrides it
+    /// to interleave the runs' work. Must give the same colours as the two calls.
+    #[inline(always)]
+    fn fragments_pair<A: Isa>(&self, isa: A, runs: [Run<'_, Self::Varyings, Self::Face>; 2]) {
+        for r in runs {
+            self.fragments(isa, r.varyings, r.faces, r.mask, r.out);
         }
     }
 }
