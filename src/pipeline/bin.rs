@@ -41,7 +41,8 @@ pub enum Coverage {
 
 /// Classifies the samples of the inclusive pixel rectangle `[x0, x1] × [y0, y1]`. An edge
 /// function is linear, so its extremes over the rectangle are at two of its corners.
-#[inline]
+/// Inlined: it runs once per 8×8 block inside the tile raster's instruction-set clone.
+#[inline(always)]
 pub fn classify<V, F>(tri: &Triangle<V, F>, x0: i32, y0: i32, x1: i32, y1: i32) -> Coverage {
     let sx = x0 as i64 * ONE + HALF;
     let sy = y0 as i64 * ONE + HALF;

@@ -393,7 +393,7 @@ impl<const G: usize> simd::Kernel for ShadeKernel<'_, G> {
         let rcp = one / dot(n, n).sqrt();
         let n_ok = rcp.is_finite() & rcp.simd_gt(zero);
         let r = n_ok.select(rcp, zero);
-        let nn = n.map(|c| c * r);
+        let nn = each(n, |c, _| c * r);
         // V toward the eye, normalised as `Camera::view_dir` + `unit_or_zero` do; a lane where
         // that takes a rare branch (|V| under- or overflows, or is not unit after one
         // normalisation) goes to the scalar path.
@@ -413,7 +413,7 @@ impl<const G: usize> simd::Kernel for ShadeKernel<'_, G> {
                 ];
                 let rcp = one / dot(d, d).sqrt();
                 let ok = rcp.is_finite() & rcp.simd_gt(zero);
-                let v = d.map(|c| c * rcp);
+                let v = each(d, |c, _| c * rcp);
                 let unit = (dot(v, v) - one).abs().simd_le(splat(1e-6));
                 (v, (!(ok & unit)).to_bitmask())
             }
@@ -442,14 +442,14 @@ impl<const G: usize> simd::Kernel for ShadeKernel<'_, G> {
                         splat(position.z) - p[2],
                     ];
                     let d = dot(to, to).sqrt();
-                    let l = to.map(|c| c / d);
+                    let l = each(to, |c, _| c / d);
                     let ok = d.simd_gt(zero)
                         & d.is_finite()
                         & l[0].is_finite()
                         & l[1].is_finite()
                         & l[2].is_finite();
                     let f = ok.select(attenuation_factor(isa, attenuation, d), zero);
-                    (l.map(|c| ok.select(c, zero)), f, intensity)
+                    (each(l, |c, _| ok.select(c, zero)), f, intensity)
                 }
             };
             let cos0 = dot(nn, l);
@@ -462,7 +462,7 @@ impl<const G: usize> simd::Kernel for ShadeKernel<'_, G> {
             };
             let cos = flip.select(-cos0, cos0);
             let lit = cos.simd_gt(zero); // false for NaN too
-            let nx = nn.map(|c| flip.select(-c, c));
+            let nx = each(nn, |c, _| flip.select(-c, c));
             let mut spec = if !has_spec {
                 zero
             } else if phong {
@@ -475,7 +475,7 @@ impl<const G: usize> simd::Kernel for ShadeKernel<'_, G> {
                 let h = [l[0] + v[0], l[1] + v[1], l[2] + v[2]];
                 let rcp = one / dot(h, h).sqrt();
                 let ok = rcp.is_finite() & rcp.simd_gt(zero);
-                ok.select(dot(nx, h.map(|c| c * rcp)), zero)
+                ok.select(dot(nx, each(h, |c, _| c * rcp)), zero)
             };
             let diffuse = cos.min(one);
             if has_spec {
