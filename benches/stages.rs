@@ -66,8 +66,8 @@ fn stages(c: &mut Criterion) {
     g.bench_function("bin", |b| b.iter(binned));
     let bins = binned();
     let state = RasterState::default();
-    let mut color = vec![glam::Vec3::ZERO; 4096];
-    let mut depth = vec![1.0f32; 4096];
+    let mut color = [glam::Vec3::ZERO; 4096];
+    let mut depth = [1.0f32; 4096];
     let mut written = [0u64; TILE as usize];
     let mut scratch = raster::TileScratch::default();
     // One tile's triangles, rasterized and resolved with the instruction set `draw` uses.

@@ -622,8 +622,8 @@ fn one_sample_triangles_equal_their_rasterized_fragment() {
         else {
             continue;
         };
-        let mut color = vec![Vec3::ZERO; 4096];
-        let mut depth = vec![1.0f32; 4096];
+        let mut color = [Vec3::ZERO; 4096];
+        let mut depth = [1.0f32; 4096];
         let mut written = [0u64; 64];
         let mut target = TileTarget {
             color: &mut color,

@@ -325,8 +325,8 @@ fn raster_pass<S: Shader>(
         |scratch, i, color, depth, tile| {
             Framebuffer::prepare_tile(tile, color, depth, clear_color, read_color);
             let target = TileTarget {
-                color,
-                depth,
+                color: color.try_into().expect("a tile's pixels"),
+                depth: depth.try_into().expect("a tile's pixels"),
                 written: &mut tile.written,
                 origin: [(i as i32 % tiles_x) * t, (i as i32 / tiles_x) * t],
             };

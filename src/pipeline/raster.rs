@@ -87,9 +87,9 @@ impl Blend {
 /// One tile's pixels, borrowed for the duration of its rasterization.
 pub struct TileTarget<'a> {
     /// Colour, 64×64 row-major.
-    pub color: &'a mut [Vec3],
+    pub color: &'a mut [Vec3; TILE_PIXELS],
     /// Depth, 64×64 row-major.
-    pub depth: &'a mut [f32],
+    pub depth: &'a mut [f32; TILE_PIXELS],
     /// Bit `x` of row `y` set once pixel (x, y) has been written (see
     /// [`super::Framebuffer`]'s fast clear): every colour write sets its bit.
     pub written: &'a mut [u64; TILE as usize],
@@ -307,9 +307,10 @@ fn block<S: Shader, A: Isa, const FULL: bool, const DEFER: bool>(
         let l: [A::F; 3] =
             std::array::from_fn(|k| isa.splat(base[k] as f32 * tri.inv_area) + dl[k]);
         let z = l[0] * tz[0] + l[1] * tz[1] + l[2] * tz[2];
-        let row = ((py - oy) * TILE as i32) as usize;
-        let col = (rect.bx - ox) as usize;
-        let idx = row + col;
+        // Masked so the compiler sees every index inside the tile (no bounds checks).
+        let y = (py - oy) as usize & (TILE as usize - 1);
+        let col = (rect.bx - ox) as usize & (TILE as usize - LANES);
+        let idx = y * TILE as usize + col;
         let depth: &mut [f32; LANES] = (&mut tile.depth[idx..idx + LANES]).try_into().unwrap();
         let stored = isa.load(*depth);
         let pass = if state.depth_test {
@@ -326,10 +327,10 @@ fn block<S: Shader, A: Isa, const FULL: bool, const DEFER: bool>(
                 *depth = keep.select(z, stored).to_array();
             }
             store::<S, A>(isa, tri, scratch, &l, keep, pass, idx);
-            scratch.pending[(py - oy) as usize] |= (pass as u64) << col;
+            scratch.pending[y] |= (pass as u64) << col;
         } else {
             // Shade now: the LANES fragments of this row in one `fragments` call.
-            tile.written[(py - oy) as usize] |= (pass as u64) << col;
+            tile.written[y] |= (pass as u64) << col;
             let keep = isa.mask(pass);
             if state.depth_write {
                 *depth = keep.select(z, stored).to_array();
