@@ -274,9 +274,14 @@ fn block<S: Shader, A: Isa, const FULL: bool, const DEFER: bool>(
         tz,
     } = *rs;
     let mut kept = 0;
+    // E_i at the row's first sample, stepped exactly (integers) from row to row.
+    let mut next = tri
+        .edges
+        .map(|e| e.eval(sx, rect.rows[0] as i64 * ONE + HALF));
+    let dy = tri.edges.map(|e| e.b * ONE);
     for py in rect.rows[0]..=rect.rows[1] {
-        let sy = py as i64 * ONE + HALF;
-        let base = tri.edges.map(|e| e.eval(sx, sy));
+        let base = next;
+        next = [base[0] + dy[0], base[1] + dy[1], base[2] + dy[2]];
         let mut cover = rect.lanes;
         if !FULL {
             let m = if narrow {
