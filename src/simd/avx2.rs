@@ -4,9 +4,9 @@
 //! calling one is sound exactly when the CPU supports AVX2 (which implies AVX). Every such call
 //! is made from a method of [`Avx2`] or of a vector type of this module, and neither can exist
 //! without an `Avx2` value: the token's field is private, and the only place that makes one is
-//! [`run`], after `is_x86_feature_detected!("avx2")` returned true; vectors are made only by
-//! the token's methods or from other vectors. So no intrinsic runs on a CPU without AVX2. The
-//! `unsafe` blocks (through [`avx!`]) rest on that argument and nothing else.
+//! [`run`], after [`detected`] returned true; vectors are made only by the token's methods or
+//! from other vectors. So no intrinsic runs on a CPU without AVX2. The `unsafe` blocks
+//! (through [`avx!`]) rest on that argument and nothing else.
 //!
 //! Each operation mirrors `wide`'s SSE2 implementation instruction for instruction in IEEE
 //! terms (same comparison predicates, the same NaN handling for min/max/clamp, sign-bit xor
@@ -37,16 +37,29 @@ pub struct Avx2 {
 /// with [`super::Base`].
 #[inline(always)]
 pub fn run<K: Kernel>(k: K) -> K::Output {
-    if std::is_x86_feature_detected!("avx2") {
-        // SAFETY: `clone` requires AVX2 only, which was just detected.
+    if detected() {
+        // SAFETY: `clone` requires the features `detected` just found.
         unsafe { clone(k) }
     } else {
         k.run(super::Base)
     }
 }
 
-/// `k` compiled with AVX2 enabled, so its inlined body uses 256-bit instructions.
-#[target_feature(enable = "avx2")]
+/// Whether the CPU has AVX2 and the bit-manipulation instructions that come with it on every
+/// AVX2 CPU (POPCNT, BMI1/2, LZCNT: the raster counts and scans lane masks).
+#[inline]
+pub fn detected() -> bool {
+    std::is_x86_feature_detected!("avx2")
+        && std::is_x86_feature_detected!("popcnt")
+        && std::is_x86_feature_detected!("bmi1")
+        && std::is_x86_feature_detected!("bmi2")
+        && std::is_x86_feature_detected!("lzcnt")
+}
+
+/// `k` compiled with AVX2 (and [`detected`]'s other features) enabled, so its inlined body
+/// uses 256-bit instructions. No FMA: Rust never fuses a multiply and an add on its own, and
+/// the same bits as the baseline are the point.
+#[target_feature(enable = "avx2,popcnt,bmi1,bmi2,lzcnt")]
 #[inline]
 unsafe fn clone<K: Kernel>(k: K) -> K::Output {
     k.run(Avx2 { _detected: () })

@@ -136,7 +136,7 @@ static LEVEL: AtomicU8 = AtomicU8::new(0);
 /// The best level this CPU supports.
 fn detect() -> Level {
     #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") {
+    if avx2::detected() {
         return Level::Avx2;
     }
     Level::Baseline
@@ -275,7 +275,7 @@ mod tests {
         let base = Table.run(Base);
         #[cfg(target_arch = "x86_64")]
         {
-            if std::is_x86_feature_detected!("avx2") {
+            if avx2::detected() {
                 assert_eq!(avx2::run(Table), base);
             } else {
                 eprintln!("no AVX2 on this CPU: only the baseline ran");
