@@ -52,8 +52,8 @@ pub trait Shader: Sync {
     /// `true` (the default): fragments wait until the tile's visibility is resolved, so each
     /// pixel is shaded once, for its nearest fragment — right when shading costs more than
     /// keeping the varyings. `false`: each fragment that passes the depth test is shaded at
-    /// once — right when shading is as cheap as storing them (Gouraud's colour, a flat
-    /// face value). The image is the same either way as long as `fragments` computes each
+    /// once — right when shading is cheaper than storing its inputs (a flat face value).
+    /// The image is the same either way as long as `fragments` computes each
     /// lane from that lane's inputs alone.
     const DEFERRED: bool = true;
 
