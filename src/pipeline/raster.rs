@@ -130,6 +130,34 @@ impl<V: Varyings, F: Copy> TileScratch<V, F> {
             self.faces = vec![*f; TILE_PIXELS];
         }
     }
+
+    /// The stored varyings (component arrays) of the run of [`LANES`] pixels from `idx`
+    /// (a multiple of [`LANES`]).
+    #[inline(always)]
+    fn varyings(&mut self, idx: usize) -> &mut [[f32; LANES]] {
+        let (g, n) = (idx / LANES, V::COMPONENTS);
+        &mut self.soa[g * n..g * n + n]
+    }
+
+    /// The run from `idx` (a multiple of [`LANES`]) as [`Shader::fragments`]' arguments.
+    #[inline(always)]
+    fn run<'a>(&'a self, idx: usize, mask: u8, out: &'a mut ColorLanes) -> Run<'a, V, F> {
+        let (g, n) = (idx / LANES, V::COMPONENTS);
+        Run {
+            varyings: Lanes::new(&self.soa[g * n..g * n + n]),
+            faces: self.faces[idx..idx + LANES].try_into().unwrap(),
+            mask,
+            out,
+        }
+    }
+}
+
+impl TileTarget<'_> {
+    /// The colours of the run of [`LANES`] pixels from `idx` (a multiple of [`LANES`]).
+    #[inline(always)]
+    fn color_run(&mut self, idx: usize) -> &mut [Vec3; LANES] {
+        (&mut self.color[idx..idx + LANES]).try_into().unwrap()
+    }
 }
 
 /// Rasterizes `tri` into the tile; returns the number of fragments that passed the depth
@@ -344,10 +372,9 @@ fn block<S: Shader, A: Isa, const FULL: bool, const DEFER: bool>(
             let mut comps = [[0.0; LANES]; MAX_COMPONENTS];
             interpolate(isa, tri, &l, &mut comps[..n]);
             let (vars, faces) = (Lanes::new(&comps[..n]), &[tri.face; LANES]);
-            let color: &mut [Vec3; LANES] = (&mut tile.color[idx..idx + LANES]).try_into().unwrap();
             let mut out = [[0.0; LANES]; 3];
             shader.fragments(isa, vars, faces, pass, &mut out);
-            state.blend.apply(isa, &out, pass, color);
+            state.blend.apply(isa, &out, pass, tile.color_run(idx));
         }
         kept += pass.count_ones() as u64;
     }
@@ -367,11 +394,9 @@ fn store<S: Shader, A: Isa>(
     idx: usize,
 ) {
     let n = S::Varyings::COMPONENTS;
-    let group = idx / LANES;
-    let out = &mut scratch.soa[group * n..group * n + n];
     let mut comps = [[0.0; LANES]; MAX_COMPONENTS];
     interpolate(isa, tri, l, &mut comps[..n]);
-    for (dst, c) in out.iter_mut().zip(&comps) {
+    for (dst, c) in scratch.varyings(idx).iter_mut().zip(&comps) {
         *dst = keep.select(isa.load(*c), isa.load(*dst)).to_array();
     }
     if std::mem::size_of::<S::Face>() != 0 {
@@ -409,11 +434,11 @@ pub fn point<S: Shader, A: Isa>(
     if state.depth_write {
         tile.depth[idx] = p.z;
     }
-    let n = S::Varyings::COMPONENTS;
+    // The pixel's lane in its run of LANES, as the block rows see it.
+    let (run, lane) = (idx & !(LANES - 1), idx % LANES);
     if state.defers::<S>() {
         scratch.prepare(&p.face);
-        let (group, lane) = (idx / LANES, idx % LANES);
-        for (c, dst) in scratch.soa[group * n..group * n + n].iter_mut().enumerate() {
+        for (c, dst) in scratch.varyings(run).iter_mut().enumerate() {
             dst[lane] = p.var.component(c);
         }
         if std::mem::size_of::<S::Face>() != 0 {
@@ -421,19 +446,22 @@ pub fn point<S: Shader, A: Isa>(
         }
         scratch.pending[y] |= 1 << x;
     } else {
-        // Through `fragments`, as the block path shades, so both round alike.
+        // Through `fragments` and the blend, as the block path shades and writes.
+        let n = S::Varyings::COMPONENTS;
         let mut comps = [[0.0; LANES]; MAX_COMPONENTS];
         for (c, dst) in comps[..n].iter_mut().enumerate() {
-            dst[0] = p.var.component(c);
+            dst[lane] = p.var.component(c);
         }
-        let mut out = [[0.0; LANES]; 3];
-        shader.fragments(isa, Lanes::new(&comps[..n]), &[p.face; LANES], 1, &mut out);
+        let (mask, mut out) = (1 << lane, [[0.0; LANES]; 3]);
+        shader.fragments(
+            isa,
+            Lanes::new(&comps[..n]),
+            &[p.face; LANES],
+            mask,
+            &mut out,
+        );
         tile.written[y] |= 1 << x;
-        let c = Vec3::new(out[0][0], out[1][0], out[2][0]);
-        match state.blend {
-            Blend::Replace => tile.color[idx] = c,
-            Blend::Add => tile.color[idx] += c,
-        }
+        state.blend.apply(isa, &out, mask, tile.color_run(run));
     }
     1
 }
@@ -472,13 +500,12 @@ pub fn resolve<S: Shader, A: Isa>(
     tile: &mut TileTarget<'_>,
     scratch: &mut TileScratch<S::Varyings, S::Face>,
 ) -> u64 {
-    let n = S::Varyings::COMPONENTS;
     let mut shaded = 0;
     // Runs are shaded two at a time (`fragments_pair`); `waiting` holds the first of a pair.
     let mut waiting: Option<(usize, u8)> = None;
     let mut outs = [[[0.0; LANES]; 3]; 2];
-    for (y, pending) in scratch.pending.iter_mut().enumerate() {
-        let bits = std::mem::take(pending);
+    for y in 0..TILE as usize {
+        let bits = std::mem::take(&mut scratch.pending[y]);
         if bits == 0 {
             continue;
         }
@@ -495,25 +522,20 @@ pub fn resolve<S: Shader, A: Isa>(
                 continue;
             };
             let [oa, ob] = &mut outs;
-            let run = |idx: usize, mask: u8, out| Run {
-                varyings: Lanes::new(&scratch.soa[idx / LANES * n..idx / LANES * n + n]),
-                faces: scratch.faces[idx..idx + LANES].try_into().unwrap(),
-                mask,
-                out,
-            };
-            shader.fragments_pair(isa, [run(first, first_mask, oa), run(idx, mask, ob)]);
+            let runs = [
+                scratch.run(first, first_mask, oa),
+                scratch.run(idx, mask, ob),
+            ];
+            shader.fragments_pair(isa, runs);
             for (i, m, out) in [(first, first_mask, &outs[0]), (idx, mask, &outs[1])] {
-                let color: &mut [Vec3; LANES] = (&mut tile.color[i..i + LANES]).try_into().unwrap();
-                Blend::Replace.apply(isa, out, m, color);
+                Blend::Replace.apply(isa, out, m, tile.color_run(i));
             }
         }
     }
     if let Some((idx, mask)) = waiting {
-        let vars = Lanes::new(&scratch.soa[idx / LANES * n..idx / LANES * n + n]);
-        let faces: &[S::Face; LANES] = scratch.faces[idx..idx + LANES].try_into().unwrap();
-        shader.fragments(isa, vars, faces, mask, &mut outs[0]);
-        let color: &mut [Vec3; LANES] = (&mut tile.color[idx..idx + LANES]).try_into().unwrap();
-        Blend::Replace.apply(isa, &outs[0], mask, color);
+        let r = scratch.run(idx, mask, &mut outs[0]);
+        shader.fragments(isa, r.varyings, r.faces, r.mask, r.out);
+        Blend::Replace.apply(isa, &outs[0], mask, tile.color_run(idx));
     }
     shaded
 }

@@ -27,7 +27,7 @@
 
 use glam::{Mat4, Vec3};
 
-use super::batch::BatchPlan;
+use super::batch::{BatchPlan, BatchRun};
 use super::frequency::SurfaceInputs;
 use super::{ColorLanes, Lanes, Shader, LANES};
 use crate::brdf::Reflection;
@@ -301,13 +301,12 @@ impl Shader for AutoShader<'_> {
         if per == 0 {
             return;
         }
-        self.s.illuminate_lanes(
-            isa,
-            self.plan.as_ref(),
-            [v.component(3), v.component(4), v.component(5)],
-            [v.component(6), v.component(7), v.component(8)],
-            per,
+        let run = BatchRun {
+            p: [v.component(3), v.component(4), v.component(5)],
+            n: [v.component(6), v.component(7), v.component(8)],
+            mask: per,
             out,
-        );
+        };
+        self.s.illuminate_runs(isa, self.plan.as_ref(), [run]);
     }
 }

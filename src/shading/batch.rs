@@ -146,13 +146,8 @@ impl BatchPlan {
         mask: u8,
         out: &mut ColorLanes,
     ) {
-        simd::dispatch(ShadeKernel {
-            plan: self,
-            material,
-            lighting,
-            camera,
-            groups: [BatchRun { p, n, mask, out }],
-        })
+        let run = BatchRun { p, n, mask, out };
+        simd::dispatch(self.kernel(material, lighting, camera, [run]))
     }
 
     /// [`BatchPlan::shade`] for two runs of [`LANES`] fragments at once, each with its own
@@ -167,17 +162,9 @@ impl BatchPlan {
         camera: &Camera,
         runs: [BatchRun<'_>; 2],
     ) {
-        simd::dispatch(ShadeKernel {
-            plan: self,
-            material,
-            lighting,
-            camera,
-            groups: runs,
-        })
+        simd::dispatch(self.kernel(material, lighting, camera, runs))
     }
-}
 
-impl BatchPlan {
     /// [`BatchPlan::shade`] for `G` runs with the vectors of `isa`, for code already
     /// running inside [`simd::dispatch`] (the tile raster): no second dispatch.
     #[inline(always)]
@@ -189,16 +176,24 @@ impl BatchPlan {
         camera: &Camera,
         runs: [BatchRun<'_>; G],
     ) {
-        simd::Kernel::run(
-            ShadeKernel {
-                plan: self,
-                material,
-                lighting,
-                camera,
-                groups: runs,
-            },
-            isa,
-        )
+        simd::Kernel::run(self.kernel(material, lighting, camera, runs), isa)
+    }
+
+    #[inline(always)]
+    fn kernel<'a, const G: usize>(
+        &'a self,
+        material: &'a Material,
+        lighting: &'a Lighting,
+        camera: &'a Camera,
+        groups: [BatchRun<'a>; G],
+    ) -> ShadeKernel<'a, G> {
+        ShadeKernel {
+            plan: self,
+            material,
+            lighting,
+            camera,
+            groups,
+        }
     }
 }
 

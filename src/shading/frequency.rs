@@ -87,24 +87,17 @@ impl SurfaceInputs<'_> {
         shade(self.material, self.lighting, p, n, self.camera.view_dir(p))
     }
 
-    /// [`Self::illuminate`] for the lanes `mask` of positions `p` and normals `n` (component
-    /// arrays): through `plan` when there is one, else lane by lane.
+    /// [`Self::illuminate`] for `G` runs of [`LANES`] fragments (their masked lanes):
+    /// through `plan` when there is one, the runs side by side, else lane by lane.
     #[inline(always)]
-    pub(crate) fn illuminate_lanes<A: Isa>(
+    pub(crate) fn illuminate_runs<A: Isa, const G: usize>(
         &self,
         isa: A,
         plan: Option<&BatchPlan>,
-        p: [&[f32; LANES]; 3],
-        n: [&[f32; LANES]; 3],
-        mask: u8,
-        out: &mut ColorLanes,
+        runs: [BatchRun<'_>; G],
     ) {
-        match plan {
-            Some(plan) => {
-                let run = BatchRun { p, n, mask, out };
-                plan.shade_runs(isa, self.material, self.lighting, self.camera, [run])
-            }
-            None => {
+        let Some(plan) = plan else {
+            for BatchRun { p, n, mask, out } in runs {
                 for i in 0..LANES {
                     if mask >> i & 1 != 0 {
                         let pi = Vec3::new(p[0][i], p[1][i], p[2][i]);
@@ -113,25 +106,9 @@ impl SurfaceInputs<'_> {
                     }
                 }
             }
-        }
-    }
-
-    /// [`Self::illuminate_lanes`] for two runs, interleaved through `plan` when there is one.
-    #[inline(always)]
-    pub(crate) fn illuminate_pair<A: Isa>(
-        &self,
-        isa: A,
-        plan: Option<&BatchPlan>,
-        runs: [BatchRun<'_>; 2],
-    ) {
-        match plan {
-            Some(plan) => plan.shade_runs(isa, self.material, self.lighting, self.camera, runs),
-            None => {
-                for r in runs {
-                    self.illuminate_lanes(isa, None, r.p, r.n, r.mask, r.out);
-                }
-            }
-        }
+            return;
+        };
+        plan.shade_runs(isa, self.material, self.lighting, self.camera, runs)
     }
 
     /// The colours of vertices `idx` (Gouraud's per-vertex evaluation), [`LANES`] at once.
@@ -144,36 +121,30 @@ impl SurfaceInputs<'_> {
         let p: [[f32; LANES]; 3] = std::array::from_fn(|c| idx.map(|i| self.positions[i][c]));
         let n: [[f32; LANES]; 3] = std::array::from_fn(|c| idx.map(|i| self.normals[i][c]));
         let mut out = [[0.0; LANES]; 3];
-        // Outside the tile raster: the batch path picks its instruction set here.
-        struct Kernel<'a, 'b> {
-            s: &'a SurfaceInputs<'b>,
-            plan: Option<&'a BatchPlan>,
-            p: &'a [[f32; LANES]; 3],
-            n: &'a [[f32; LANES]; 3],
-            out: &'a mut ColorLanes,
+        let (p, n) = ([&p[0], &p[1], &p[2]], [&n[0], &n[1], &n[2]]);
+        match plan {
+            // Outside the tile raster: `shade` picks the instruction set.
+            Some(plan) => plan.shade(
+                self.material,
+                self.lighting,
+                self.camera,
+                p,
+                n,
+                0xFF,
+                &mut out,
+            ),
+            // The scalar path uses no vectors.
+            None => self.illuminate_runs(
+                simd::Base,
+                None,
+                [BatchRun {
+                    p,
+                    n,
+                    mask: 0xFF,
+                    out: &mut out,
+                }],
+            ),
         }
-        impl simd::Kernel for Kernel<'_, '_> {
-            type Output = ();
-            #[inline(always)]
-            fn run<A: Isa>(self, isa: A) {
-                let (p, n) = (self.p, self.n);
-                self.s.illuminate_lanes(
-                    isa,
-                    self.plan,
-                    [&p[0], &p[1], &p[2]],
-                    [&n[0], &n[1], &n[2]],
-                    0xFF,
-                    self.out,
-                );
-            }
-        }
-        simd::dispatch(Kernel {
-            s: self,
-            plan,
-            p: &p,
-            n: &n,
-            out: &mut out,
-        });
         std::array::from_fn(|i| Vec3::new(out[0][i], out[1][i], out[2][i]))
     }
 }
@@ -328,27 +299,33 @@ impl Shader for PhongShader<'_> {
         mask: u8,
         out: &mut ColorLanes,
     ) {
-        self.inputs.illuminate_lanes(
-            isa,
-            self.plan.as_ref(),
-            [v.component(0), v.component(1), v.component(2)],
-            [v.component(3), v.component(4), v.component(5)],
-            mask,
-            out,
-        );
+        let run = position_normal(v, mask, out);
+        self.inputs.illuminate_runs(isa, self.plan.as_ref(), [run]);
     }
 
     #[inline(always)]
     fn fragments_pair<A: Isa>(&self, isa: A, runs: [Run<'_, (Vec3, Vec3), ()>; 2]) {
-        let [a, b] = runs.map(|r| {
-            let v = r.varyings;
-            BatchRun {
-                p: [v.component(0), v.component(1), v.component(2)],
-                n: [v.component(3), v.component(4), v.component(5)],
-                mask: r.mask,
-                out: r.out,
-            }
-        });
-        self.inputs.illuminate_pair(isa, self.plan.as_ref(), [a, b]);
+        // Not `array::map`: it may stay out of line, outside the instruction-set clone.
+        let [a, b] = runs;
+        let runs = [
+            position_normal(a.varyings, a.mask, a.out),
+            position_normal(b.varyings, b.mask, b.out),
+        ];
+        self.inputs.illuminate_runs(isa, self.plan.as_ref(), runs);
+    }
+}
+
+/// The batch-shading inputs of interpolated (position, normal) varyings.
+#[inline(always)]
+fn position_normal<'a>(
+    v: Lanes<'a, (Vec3, Vec3)>,
+    mask: u8,
+    out: &'a mut ColorLanes,
+) -> BatchRun<'a> {
+    BatchRun {
+        p: [v.component(0), v.component(1), v.component(2)],
+        n: [v.component(3), v.component(4), v.component(5)],
+        mask,
+        out,
     }
 }
