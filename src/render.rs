@@ -113,12 +113,19 @@ impl<'s> Renderer<'s> {
     /// Renders `warmup` untimed frames, then `timed` (at least 1) frames, and returns the
     /// stats of the median one by frame time: the way every benchmark here times a scene.
     pub fn median_frame(&mut self, warmup: usize, timed: usize) -> FrameStats {
+        let frames = self.timed_frames(warmup, timed);
+        frames[frames.len() / 2]
+    }
+
+    /// Renders `warmup` untimed frames, then `timed` (at least 1) frames, and returns their
+    /// stats sorted by frame time, fastest first.
+    pub fn timed_frames(&mut self, warmup: usize, timed: usize) -> Vec<FrameStats> {
         for _ in 0..warmup {
             self.frame();
         }
         let mut frames: Vec<FrameStats> = (0..timed.max(1)).map(|_| self.frame()).collect();
         frames.sort_by(|x, y| x.frame_ms.total_cmp(&y.frame_ms));
-        frames[frames.len() / 2]
+        frames
     }
 
     /// Renders one frame into the framebuffer.

@@ -45,6 +45,7 @@ fn renders_showcase_and_obj_with_stats() {
     let line = String::from_utf8_lossy(&o.stdout);
     for key in [
         "\"median_frame_ms\":",
+        "\"min_frame_ms\":",
         "\"vertex_ms\":",
         "\"clip_setup_ms\":",
         "\"bin_ms\":",

@@ -125,7 +125,7 @@ struct RenderArgs {
     /// Render this many timed frames after two warm-up frames (for --stats).
     #[arg(long, default_value_t = 1)]
     frames: usize,
-    /// Print one JSON line: median frame time, its stage breakdown, the counters (triangles,
+    /// Print one JSON line: median and fastest frame time, the median frame's stage breakdown, the counters (triangles,
     /// fragments, pixels shaded) and the peak RSS before the PNG encode.
     #[arg(long)]
     stats: bool,
@@ -327,7 +327,7 @@ fn render_in_pool(a: &RenderArgs) -> Result<(), String> {
     };
     let mut r = Renderer::new(&scene, &opts).map_err(|e| e.to_string())?;
     let warmup = if a.frames > 1 || a.stats { 2 } else { 0 };
-    let median = r.median_frame(warmup, a.frames);
+    let frames = r.timed_frames(warmup, a.frames);
     let peak_rss_kb = peak_rss_kb();
     let t = illume::pipeline::Instant::now();
     let rgb = r.framebuffer().to_rgb8(a.linear);
@@ -337,7 +337,7 @@ fn render_in_pool(a: &RenderArgs) -> Result<(), String> {
     illume::output::write_atomic(&a.output, &png).map_err(|e| e.to_string())?;
     if a.stats {
         let threads = rayon::current_num_threads();
-        let line = serde_json_line(&median, encode_ms, peak_rss_kb, threads, a, width, height);
+        let line = serde_json_line(&frames, encode_ms, peak_rss_kb, threads, a, width, height);
         println!("{line}");
     }
     Ok(())
@@ -352,7 +352,7 @@ fn peak_rss_kb() -> Option<u64> {
 }
 
 fn serde_json_line(
-    s: &illume::FrameStats,
+    frames: &[illume::FrameStats],
     encode_ms: f64,
     peak_rss_kb: Option<u64>,
     threads: usize,
@@ -360,11 +360,13 @@ fn serde_json_line(
     width: u32,
     height: u32,
 ) -> String {
+    // Sorted by frame time: the median frame's numbers, and the fastest time.
+    let (s, fastest_ms) = (&frames[frames.len() / 2], frames[0].frame_ms);
     let d = &s.draw;
     format!(
         concat!(
             "{{\"input\":{:?},\"size\":[{},{}],\"shading\":{:?},\"threads\":{},\"frames\":{},",
-            "\"median_frame_ms\":{:.3},\"clear_ms\":{:.3},\"vertex_ms\":{:.3},\"clip_setup_ms\":{:.3},",
+            "\"median_frame_ms\":{:.3},\"min_frame_ms\":{:.3},\"clear_ms\":{:.3},\"vertex_ms\":{:.3},\"clip_setup_ms\":{:.3},",
             "\"bin_ms\":{:.3},\"raster_shade_ms\":{:.3},\"encode_ms\":{:.3},",
             "\"triangles_in\":{},\"culled\":{},\"clipped\":{},\"fragments_shaded\":{},",
             "\"pixels_shaded\":{},\"peak_rss_kb\":{}}}"
@@ -379,6 +381,7 @@ fn serde_json_line(
         threads,
         a.frames,
         s.frame_ms,
+        fastest_ms,
         s.clear_ms,
         d.vertex_ms,
         d.setup_ms,

@@ -100,6 +100,9 @@ impl<V, F> Default for Chunk<V, F> {
     }
 }
 
+/// How many bin entries ahead the tile raster prefetches set-up triangles.
+const PREFETCH: usize = 4;
+
 /// Bin-list tag of an index into [`Chunk::points`].
 const POINT: u32 = 1 << 31;
 
@@ -372,7 +375,15 @@ impl<S: Shader> simd::Kernel for TileKernel<'_, '_, S> {
         } = self;
         let mut kept = 0;
         for ch in front {
-            for &k in &ch.bins.lists[tile] {
+            let list = &ch.bins.lists[tile];
+            for (j, &k) in list.iter().enumerate() {
+                // The set-up triangles were written long before (a segment's outgrow the
+                // cache) and a tile reads a sparse subset: fetch a few ahead.
+                if let Some(&ahead) = list.get(j + PREFETCH) {
+                    if ahead & POINT == 0 {
+                        isa.prefetch(&ch.tris[ahead as usize]);
+                    }
+                }
                 kept += if k & POINT != 0 {
                     let p = &ch.points[(k & !POINT) as usize];
                     raster::point(isa, shader, p, &mut target, state, scratch)

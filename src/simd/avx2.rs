@@ -101,6 +101,14 @@ impl Isa for Avx2 {
         (self.splat_i(bits as i32) & bit).simd_eq(bit)
     }
     #[inline(always)]
+    fn prefetch<T>(self, r: &T) {
+        let p = (r as *const T).cast::<i8>();
+        for line in (0..std::mem::size_of::<T>()).step_by(64) {
+            // `wrapping_add` stays inside `*r`; a prefetch never faults or changes memory.
+            avx!(_mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(line)));
+        }
+    }
+    #[inline(always)]
     fn store_rgb(self, [r, g, b]: [F; 3], keep: M, out: &mut [f32; 24]) {
         // Output vector j holds pixels 8j/3 ..: one lane permutation per j gathers, for every
         // channel (and the mask), the pixel each output lane needs; blends then pick the

@@ -35,6 +35,12 @@ pub trait Isa: Copy + Send + Sync + 'static {
     fn load_i(self, a: [i32; 8]) -> Self::I;
     /// Lane `i` true where bit `i` of `bits` is set.
     fn mask(self, bits: u8) -> Self::M;
+    /// A hint that `r` will be read soon: starts fetching its cache lines. No effect on
+    /// results; a no-op where the instruction set has no prefetch.
+    #[inline(always)]
+    fn prefetch<T>(self, r: &T) {
+        let _ = r;
+    }
     /// Interleaves three channels into eight RGB pixels, `out[3i + c] = rgb[c][i]`, for the
     /// lanes `i` where `keep` is true; the other pixels keep their values. (The tile stores
     /// colour pixel by pixel; shaders compute it channel by channel.)
