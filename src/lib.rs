@@ -19,7 +19,8 @@
 //! # let _ = Frequency::Phong;
 //! ```
 #![warn(missing_docs)]
-// `unsafe` only in `simd::avx2`: AVX2 intrinsics behind a token that proves the CPU has AVX2.
+// `unsafe` only in `simd::avx2`: AVX2 intrinsics behind a token that proves the CPU has AVX2,
+// and an SSE prefetch hint.
 #![deny(unsafe_code)]
 
 pub mod brdf;

@@ -381,7 +381,7 @@ impl<S: Shader> simd::Kernel for TileKernel<'_, '_, S> {
                 // cache) and a tile reads a sparse subset: fetch a few ahead.
                 if let Some(&ahead) = list.get(j + PREFETCH) {
                     if ahead & POINT == 0 {
-                        isa.prefetch(&ch.tris[ahead as usize]);
+                        simd::prefetch(&ch.tris[ahead as usize]);
                     }
                 }
                 kept += if k & POINT != 0 {

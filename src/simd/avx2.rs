@@ -6,7 +6,8 @@
 //! without an `Avx2` value: the token's field is private, and the only place that makes one is
 //! [`run`], after [`detected`] returned true; vectors are made only by the token's methods or
 //! from other vectors. So no intrinsic runs on a CPU without AVX2. The `unsafe` blocks
-//! (through [`avx!`]) rest on that argument and nothing else.
+//! (through [`avx!`]) rest on that argument and nothing else; the one other, in [`prefetch`],
+//! runs an SSE instruction, which needs no token.
 //!
 //! Each operation mirrors `wide`'s SSE2 implementation instruction for instruction in IEEE
 //! terms (same comparison predicates, the same NaN handling for min/max/clamp, sign-bit xor
@@ -65,6 +66,18 @@ unsafe fn clone<K: Kernel>(k: K) -> K::Output {
     k.run(Avx2 { _detected: () })
 }
 
+/// [`super::prefetch`]: one `prefetcht0` per cache line of `*r`.
+#[inline(always)]
+pub(super) fn prefetch<T>(r: &T) {
+    let p = (r as *const T).cast::<i8>();
+    for line in (0..std::mem::size_of::<T>()).step_by(64) {
+        // SAFETY: `prefetcht0` is SSE, which every x86-64 CPU has (not the AVX2 argument of
+        // the module); it never faults and changes no memory, and the address stays inside
+        // `*r` anyway.
+        unsafe { _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(line)) };
+    }
+}
+
 /// Eight `f32` lanes of [`Avx2`].
 #[derive(Clone, Copy, Debug)]
 pub struct F(__m256);
@@ -99,14 +112,6 @@ impl Isa for Avx2 {
     fn mask(self, bits: u8) -> M {
         let bit = self.load_i([1, 2, 4, 8, 16, 32, 64, 128]);
         (self.splat_i(bits as i32) & bit).simd_eq(bit)
-    }
-    #[inline(always)]
-    fn prefetch<T>(self, r: &T) {
-        let p = (r as *const T).cast::<i8>();
-        for line in (0..std::mem::size_of::<T>()).step_by(64) {
-            // `wrapping_add` stays inside `*r`; a prefetch never faults or changes memory.
-            avx!(_mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(line)));
-        }
     }
     #[inline(always)]
     fn store_rgb(self, [r, g, b]: [F; 3], keep: M, out: &mut [f32; 24]) {

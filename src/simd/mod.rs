@@ -17,6 +17,16 @@ use std::sync::atomic::{AtomicU8, Ordering};
 
 pub use base::Base;
 
+/// A hint that `r` will be read soon: starts fetching its cache lines into the cache. No
+/// effect on results; a no-op off x86-64.
+#[inline(always)]
+pub fn prefetch<T>(r: &T) {
+    #[cfg(target_arch = "x86_64")]
+    avx2::prefetch(r);
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = r;
+}
+
 /// A token for an instruction set: the only way to make its vectors.
 pub trait Isa: Copy + Send + Sync + 'static {
     /// Eight `f32` lanes.
@@ -35,12 +45,6 @@ pub trait Isa: Copy + Send + Sync + 'static {
     fn load_i(self, a: [i32; 8]) -> Self::I;
     /// Lane `i` true where bit `i` of `bits` is set.
     fn mask(self, bits: u8) -> Self::M;
-    /// A hint that `r` will be read soon: starts fetching its cache lines. No effect on
-    /// results; a no-op where the instruction set has no prefetch.
-    #[inline(always)]
-    fn prefetch<T>(self, r: &T) {
-        let _ = r;
-    }
     /// Interleaves three channels into eight RGB pixels, `out[3i + c] = rgb[c][i]`, for the
     /// lanes `i` where `keep` is true; the other pixels keep their values. (The tile stores
     /// colour pixel by pixel; shaders compute it channel by channel.)
