@@ -16,7 +16,7 @@ use crate::shading::Varyings;
 pub const GUARD_BAND: f32 = 64.0;
 
 /// Plane coefficients: a vertex is inside when `dot(plane, pos) ≥ 0`.
-const PLANES: [Vec4; 6] = [
+pub(crate) const PLANES: [Vec4; 6] = [
     Vec4::new(0.0, 0.0, 1.0, 0.0),         // near: z ≥ 0
     Vec4::new(0.0, 0.0, -1.0, 1.0),        // far: z ≤ w
     Vec4::new(1.0, 0.0, 0.0, GUARD_BAND),  // x ≥ −G·w

@@ -8,7 +8,8 @@
 
 use glam::Vec4;
 
-use crate::shading::Varyings;
+use crate::shading::{Varyings, LANES};
+use crate::simd::{Float, Isa, Mask};
 
 /// Fractional bits of the snapped vertex coordinates.
 pub const SUBPIXEL_BITS: u32 = 8;
@@ -219,6 +220,45 @@ pub fn project(pos: Vec4, width: u32, height: u32) -> Option<Projected> {
         z: zi,
         inv_w: iw,
     })
+}
+
+/// [`project`] for [`LANES`] positions at once (components `x`, `y`, `z`, `w` lane by lane)
+/// with the vectors of `isa`: the same operations in the same order, so the same bits. Lane
+/// `i` of the result is `project`'s value where bit `i` of the returned mask is set, and
+/// [`Projected::default`] elsewhere.
+#[inline(always)]
+pub fn project_lanes<A: Isa>(
+    isa: A,
+    [x, y, z, w]: [A::F; 4],
+    width: u32,
+    height: u32,
+) -> ([Projected; LANES], u8) {
+    let s = |v: f32| isa.splat(v);
+    let iw = s(1.0) / w;
+    let (nx, ny) = (x * iw, y * iw);
+    let sx = (nx * s(0.5) + s(0.5)) * s(width as f32);
+    let sy = (s(0.5) - ny * s(0.5)) * s(height as f32);
+    let (fx, fy) = (sx * s(ONE as f32), sy * s(ONE as f32));
+    let zi = z * iw;
+    // As in `project`, every comparison fails on NaN.
+    let sane = iw.simd_gt(s(0.0))
+        & iw.simd_le(s(MAX_INV_W))
+        & fx.abs().simd_le(s(MAX_FIXED))
+        & fy.abs().simd_le(s(MAX_FIXED))
+        & zi.is_finite();
+    let bits = sane.to_bitmask();
+    let (fx, fy, zi, iw) = (fx.to_array(), fy.to_array(), zi.to_array(), iw.to_array());
+    let mut out = [Projected::default(); LANES];
+    for (i, o) in out.iter_mut().enumerate() {
+        if bits >> i & 1 != 0 {
+            *o = Projected {
+                p: [fx[i].round() as i32, fy[i].round() as i32],
+                z: zi[i],
+                inv_w: iw[i],
+            };
+        }
+    }
+    (out, bits)
 }
 
 /// Projects clip-space positions (w > 0), snaps them and builds the triangle. `face` is

@@ -3,9 +3,10 @@
 
 use glam::Vec4;
 
-use super::clip::outcode;
-use super::setup::{project, Projected};
+use super::clip::{outcode, PLANES};
+use super::setup::{project, project_lanes, Projected};
 use crate::shading::{Shader, Varyings, LANES};
+use crate::simd::{Float, Isa, Mask};
 
 /// A vertex after the vertex shader: clip-space position and its varyings.
 #[derive(Clone, Copy, Debug)]
@@ -45,6 +46,46 @@ pub fn to_screen(pos: Vec4, width: u32, height: u32) -> ScreenVertex {
             code: NO_SCREEN,
         },
     }
+}
+
+/// [`to_screen`] for [`LANES`] positions at once with the vectors of `isa`, the same bits
+/// lane by lane (the outcode's plane distances in glam's order of operations).
+#[inline(always)]
+pub fn to_screen_lanes<A: Isa>(
+    isa: A,
+    pos: &[Vec4; LANES],
+    width: u32,
+    height: u32,
+) -> [ScreenVertex; LANES] {
+    let c: [A::F; 4] = std::array::from_fn(|k| isa.load(std::array::from_fn(|i| pos[i][k])));
+    let [x, y, z, w] = c;
+    // Outcode bit i as the float 2^i (exact), summed over the planes.
+    let mut code = isa.splat(0.0);
+    for (i, pl) in PLANES.iter().enumerate() {
+        let d = (x * isa.splat(pl.x) + z * isa.splat(pl.z))
+            + (y * isa.splat(pl.y) + w * isa.splat(pl.w));
+        let outside = !d.simd_ge(isa.splat(0.0));
+        code += outside.select(isa.splat((1u32 << i) as f32), isa.splat(0.0));
+    }
+    let code = code.to_array();
+    let (proj, sane) = project_lanes(isa, c, width, height);
+    std::array::from_fn(|i| {
+        let code = code[i] as u8;
+        match (code, sane >> i & 1 != 0) {
+            (0, true) => ScreenVertex {
+                proj: proj[i],
+                code: 0,
+            },
+            (0, false) => ScreenVertex {
+                proj: Projected::default(),
+                code: NO_SCREEN,
+            },
+            _ => ScreenVertex {
+                proj: Projected::default(),
+                code,
+            },
+        }
+    })
 }
 
 /// Shaded vertices in groups of [`LANES`] (the last group padded), as the vertex stage
@@ -139,12 +180,119 @@ impl<S: Shader> crate::simd::Kernel for Group<'_, S> {
     type Output = ();
 
     #[inline(always)]
-    fn run<A: crate::simd::Isa>(self, _: A) {
+    fn run<A: Isa>(self, isa: A) {
         let [width, height] = self.size;
         let v = self.shader.vertices(self.indices);
-        for (k, (pos, var)) in v.into_iter().enumerate() {
-            self.out.screen[k] = to_screen(pos, width, height);
+        let mut pos = [Vec4::ZERO; LANES];
+        for (k, (p, var)) in v.into_iter().enumerate() {
+            pos[k] = p;
             self.out.var[k] = var;
+        }
+        self.out.screen = to_screen_lanes(isa, &pos, width, height);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::simd::{Base, Kernel};
+
+    /// Clip-space positions that exercise every outcome: inside, outside each plane, on the
+    /// planes, w ≤ 0, tiny and huge w, NaN and infinities in each component, rounding ties.
+    fn positions() -> Vec<Vec4> {
+        let special = [
+            0.0,
+            -0.0,
+            0.5,
+            -1.0,
+            1.0,
+            63.9,
+            64.0,
+            65.0,
+            -64.0,
+            1e-38,
+            1e-31,
+            3e38,
+            f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            2.0,
+        ];
+        let mut v = Vec::new();
+        let mut r = 0x9E37_79B9u32;
+        let mut next = || {
+            r ^= r << 13;
+            r ^= r >> 17;
+            r ^= r << 5;
+            r
+        };
+        for _ in 0..4000 {
+            let mut c = [0.0f32; 4];
+            for x in &mut c {
+                let k = next();
+                *x = if k % 4 == 0 {
+                    special[(k >> 8) as usize % special.len()]
+                } else {
+                    // Mostly on screen: |x|, |y| < w, 0 < z < w.
+                    ((k >> 8) as f32 / (1 << 24) as f32) * 4.0 - 2.0
+                };
+            }
+            v.push(Vec4::from(c));
+        }
+        // In the clip volume without a usable screen position (w = 0, w < 1e-30).
+        v.push(Vec4::new(0.0, 0.0, 0.0, 0.0));
+        v.push(Vec4::new(0.0, -0.0, 0.0, 1e-31));
+        v.push(Vec4::new(1e-32, 1e-32, 1e-32, 1e-31));
+        v.push(Vec4::new(-1e-37, 0.0, 1e-38, 1e-38));
+        // One non-finite component each.
+        v.push(Vec4::new(f32::INFINITY, 0.0, 0.5, 1.0));
+        v.push(Vec4::new(0.0, f32::NAN, 0.5, 1.0));
+        v.push(Vec4::new(0.0, 0.0, f32::INFINITY, 1.0));
+        v.push(Vec4::new(0.0, 0.0, 0.5, f32::NEG_INFINITY));
+        // Pixel-centre ties: x/w = (k / 256 + 0.5) / width · 2 − 1 for some k.
+        for k in 0..64 {
+            let px = (k as f32 + 0.5) / 256.0;
+            v.push(Vec4::new(px / 320.0 * 2.0 - 1.0, 0.25, 0.5, 1.0));
+        }
+        v
+    }
+
+    struct Lanes8(Vec<Vec4>);
+    impl Kernel for Lanes8 {
+        type Output = Vec<ScreenVertex>;
+        fn run<A: Isa>(self, isa: A) -> Vec<ScreenVertex> {
+            self.0
+                .chunks_exact(LANES)
+                .flat_map(|c| to_screen_lanes(isa, c.try_into().unwrap(), 320, 200))
+                .collect()
+        }
+    }
+
+    fn key(s: &ScreenVertex) -> (u8, [i32; 2], u32, u32) {
+        (s.code, s.proj.p, s.proj.z.to_bits(), s.proj.inv_w.to_bits())
+    }
+
+    /// The vector path equals the scalar `to_screen` bit for bit, on every instruction set.
+    #[test]
+    fn to_screen_lanes_matches_scalar() {
+        let pos = positions();
+        let want: Vec<_> = pos.iter().map(|&p| key(&to_screen(p, 320, 200))).collect();
+        // Every kind of outcome is present.
+        assert!(want.iter().any(|k| k.0 == 0));
+        assert!(want.iter().any(|k| k.0 == NO_SCREEN));
+        assert!(want.iter().any(|k| k.0 != 0 && k.0 != NO_SCREEN));
+        let base: Vec<_> = Lanes8(pos.clone()).run(Base).iter().map(key).collect();
+        for (i, (b, w)) in base.iter().zip(&want).enumerate() {
+            assert_eq!(b, w, "position {:?}", pos[i]);
+        }
+        assert_eq!(base.len(), want.len(), "a whole number of groups");
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::avx2::detected() {
+            let avx: Vec<_> = crate::simd::avx2::run(Lanes8(pos))
+                .iter()
+                .map(key)
+                .collect();
+            assert_eq!(avx, want);
         }
     }
 }
