@@ -51,13 +51,13 @@ pub fn classify<V, F>(tri: &Triangle<V, F>, x0: i32, y0: i32, x1: i32, y1: i32) 
     let mut inside = true;
     for e in &tri.edges {
         let e0 = e.eval(sx, sy);
-        let (ax, by) = (e.a * dx, e.b * dy);
+        let (ax, by, bias) = (e.a as i64 * dx, e.b as i64 * dy, e.bias());
         let hi = e0 + ax.max(0) + by.max(0);
-        if hi < e.bias {
+        if hi < bias {
             return Coverage::Outside;
         }
         let lo = e0 + ax.min(0) + by.min(0);
-        inside &= lo >= e.bias;
+        inside &= lo >= bias;
     }
     if inside {
         Coverage::Inside

@@ -249,11 +249,11 @@ impl<A: Isa> RowSteps<A> {
     fn new<V, F>(isa: A, tri: &Triangle<V, F>) -> Self {
         let lane_i = isa.load_i([0, 1, 2, 3, 4, 5, 6, 7]);
         let lane_f = isa.load([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
-        let steps = tri.edges.map(|e| e.a * ONE);
+        let steps = tri.edges.map(|e| e.a as i64 * ONE);
         RowSteps {
             isa,
             steps,
-            bias: tri.edges.map(|e| e.bias),
+            bias: tri.edges.map(|e| e.bias()),
             narrow: steps.iter().all(|s| s.abs() < MAX_I32_STEP),
             lane_steps: steps.map(|s| isa.splat_i(s as i32) * lane_i),
             dl: steps.map(|s| isa.splat(s as f32 * tri.inv_area) * lane_f),
@@ -306,7 +306,7 @@ fn block<S: Shader, A: Isa, const FULL: bool, const DEFER: bool>(
     let mut next = tri
         .edges
         .map(|e| e.eval(sx, rect.rows[0] as i64 * ONE + HALF));
-    let dy = tri.edges.map(|e| e.b * ONE);
+    let dy = tri.edges.map(|e| e.b as i64 * ONE);
     for py in rect.rows[0]..=rect.rows[1] {
         let base = next;
         next = [base[0] + dy[0], base[1] + dy[1], base[2] + dy[2]];

@@ -38,43 +38,47 @@ pub enum CullMode {
 }
 
 /// An edge function `E(x, y) = a·x + b·y + c` over fixed-point sample coordinates, positive
-/// inside. A sample is covered when `E ≥ bias` (bias 0 on top/left edges, 1 otherwise).
+/// inside. A sample is covered when `E ≥ bias` ([`Edge::bias`]: 0 on top/left edges, 1
+/// otherwise). 16 bytes: `a` and `b` are coordinate differences, below 2³⁰ in magnitude
+/// (|coordinate| ≤ 2²⁹), and the bias follows from them, so a set-up triangle stays small (it
+/// is written by the front end and read back by every tile it touches).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Edge {
     /// ∂E/∂x per fixed-point unit.
-    pub a: i64,
+    pub a: i32,
     /// ∂E/∂y per fixed-point unit.
-    pub b: i64,
+    pub b: i32,
     /// Constant term.
     pub c: i64,
-    /// 0 for a top or left edge, 1 otherwise.
-    pub bias: i64,
 }
 
 impl Edge {
-    /// The edge from `p` to `q` (fixed point), interior on its left in y-down coordinates.
+    /// The edge from `p` to `q` (fixed point, |coordinate| ≤ 2²⁹), interior on its left in
+    /// y-down coordinates.
     #[inline]
     pub fn new(p: [i64; 2], q: [i64; 2]) -> Edge {
         let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
-        let a = -dy;
-        let b = dx;
-        let c = dy * p[0] - dx * p[1];
-        // With the interior on the positive side, ∇E = (−dy, dx): a left edge has the
-        // interior to its right (∇E.x > 0, dy < 0); a top edge is horizontal with the
-        // interior below (dy = 0, dx > 0).
-        let top_left = dy < 0 || (dy == 0 && dx > 0);
+        debug_assert!(dx.abs() <= 1 << 30 && dy.abs() <= 1 << 30);
         Edge {
-            a,
-            b,
-            c,
-            bias: if top_left { 0 } else { 1 },
+            a: -dy as i32,
+            b: dx as i32,
+            c: dy * p[0] - dx * p[1],
         }
+    }
+
+    /// 0 for a top or left edge, 1 otherwise. With the interior on the positive side,
+    /// ∇E = (a, b) = (−dy, dx): a left edge has the interior to its right (a > 0); a top edge
+    /// is horizontal with the interior below (a = 0, b > 0).
+    #[inline(always)]
+    pub fn bias(&self) -> i64 {
+        let top_left = self.a > 0 || (self.a == 0 && self.b > 0);
+        (!top_left) as i64
     }
 
     /// E at fixed-point coordinates.
     #[inline(always)]
     pub fn eval(&self, x: i64, y: i64) -> i64 {
-        self.a * x + self.b * y + self.c
+        self.a as i64 * x + self.b as i64 * y + self.c
     }
 }
 
@@ -127,7 +131,7 @@ impl<V: Varyings, F: Copy> Point<V, F> {
         }
         let covered = |x: i32, y: i32| {
             let (sx, sy) = (x as i64 * ONE + HALF, y as i64 * ONE + HALF);
-            tri.edges.iter().all(|e| e.eval(sx, sy) >= e.bias)
+            tri.edges.iter().all(|e| e.eval(sx, sy) >= e.bias())
         };
         let mut hit = None;
         for y in tri.min[1]..=tri.max[1] {
@@ -149,7 +153,7 @@ impl<V: Varyings, F: Copy> Point<V, F> {
         let l: [f32; 3] = std::array::from_fn(|k| {
             let e = &tri.edges[k];
             let base = e.eval(bx as i64 * ONE + HALF, sy);
-            base as f32 * tri.inv_area + (e.a * ONE) as f32 * tri.inv_area * lane
+            base as f32 * tri.inv_area + (e.a as i64 * ONE) as f32 * tri.inv_area * lane
         });
         let z = l[0] * tri.z[0] + l[1] * tri.z[1] + l[2] * tri.z[2];
         let q: [f32; 3] = std::array::from_fn(|k| l[k] * tri.inv_w[k]);
