@@ -228,15 +228,15 @@ pub fn project(pos: Vec4, width: u32, height: u32) -> Option<Projected> {
 
 /// [`project`] for [`LANES`] positions at once (components `x`, `y`, `z`, `w` lane by lane)
 /// with the vectors of `isa`: the same operations in the same order, so the same bits. Lane
-/// `i` of the result is `project`'s value where bit `i` of the returned mask is set, and
-/// [`Projected::default`] elsewhere.
+/// `i` holds `project`'s value where bit `i` of [`ProjectedLanes::sane`] is set, and
+/// [`Projected::default`]'s zeros elsewhere.
 #[inline(always)]
 pub fn project_lanes<A: Isa>(
     isa: A,
     [x, y, z, w]: [A::F; 4],
     width: u32,
     height: u32,
-) -> ([Projected; LANES], u8) {
+) -> ProjectedLanes<A> {
     let s = |v: f32| isa.splat(v);
     let iw = s(1.0) / w;
     let (nx, ny) = (x * iw, y * iw);
@@ -250,19 +250,40 @@ pub fn project_lanes<A: Isa>(
         & fx.abs().simd_le(s(MAX_FIXED))
         & fy.abs().simd_le(s(MAX_FIXED))
         & zi.is_finite();
-    let bits = sane.to_bitmask();
-    let (fx, fy, zi, iw) = (fx.to_array(), fy.to_array(), zi.to_array(), iw.to_array());
-    let mut out = [Projected::default(); LANES];
-    for (i, o) in out.iter_mut().enumerate() {
-        if bits >> i & 1 != 0 {
-            *o = Projected {
-                p: [fx[i].round() as i32, fy[i].round() as i32],
-                z: zi[i],
-                inv_w: iw[i],
-            };
-        }
+    let zero = s(0.0);
+    ProjectedLanes {
+        x: round_lanes(isa, sane.select(fx, zero)),
+        y: round_lanes(isa, sane.select(fy, zero)),
+        z: sane.select(zi, zero),
+        inv_w: sane.select(iw, zero),
+        sane,
     }
-    (out, bits)
+}
+
+/// [`project_lanes`]' result, component by component.
+pub struct ProjectedLanes<A: Isa> {
+    /// Snapped fixed-point x.
+    pub x: [i32; LANES],
+    /// Snapped fixed-point y.
+    pub y: [i32; LANES],
+    /// z/w.
+    pub z: A::F,
+    /// 1/w.
+    pub inv_w: A::F,
+    /// The lanes with a usable screen position.
+    pub sane: A::M,
+}
+
+/// `f32::round` (half away from zero) of lanes with |x| ≤ 2²⁹, converted to `i32`: exact, as
+/// the truncation and the fraction `x − trunc(x)` are.
+#[inline(always)]
+fn round_lanes<A: Isa>(isa: A, x: A::F) -> [i32; LANES] {
+    let t = x.trunc_small();
+    let away = x
+        .simd_lt(isa.splat(0.0))
+        .select(isa.splat(-1.0), isa.splat(1.0));
+    let up = (x - t).abs().simd_ge(isa.splat(0.5));
+    (t + up.select(away, isa.splat(0.0))).to_i32()
 }
 
 /// Projects clip-space positions (w > 0), snaps them and builds the triangle. `face` is

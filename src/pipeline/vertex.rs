@@ -60,31 +60,32 @@ pub fn to_screen_lanes<A: Isa>(
     let c: [A::F; 4] = std::array::from_fn(|k| isa.load(std::array::from_fn(|i| pos[i][k])));
     let [x, y, z, w] = c;
     // Outcode bit i as the float 2^i (exact), summed over the planes.
-    let mut code = isa.splat(0.0);
+    let s = |v: f32| isa.splat(v);
+    let mut code = s(0.0);
     for (i, pl) in PLANES.iter().enumerate() {
-        let d = (x * isa.splat(pl.x) + z * isa.splat(pl.z))
-            + (y * isa.splat(pl.y) + w * isa.splat(pl.w));
-        let outside = !d.simd_ge(isa.splat(0.0));
-        code += outside.select(isa.splat((1u32 << i) as f32), isa.splat(0.0));
+        let d = (x * s(pl.x) + z * s(pl.z)) + (y * s(pl.y) + w * s(pl.w));
+        let outside = !d.simd_ge(s(0.0));
+        code += outside.select(s((1u32 << i) as f32), s(0.0));
     }
-    let code = code.to_array();
-    let (proj, sane) = project_lanes(isa, c, width, height);
-    std::array::from_fn(|i| {
-        let code = code[i] as u8;
-        match (code, sane >> i & 1 != 0) {
-            (0, true) => ScreenVertex {
-                proj: proj[i],
-                code: 0,
-            },
-            (0, false) => ScreenVertex {
-                proj: Projected::default(),
-                code: NO_SCREEN,
-            },
-            _ => ScreenVertex {
-                proj: Projected::default(),
-                code,
-            },
-        }
+    let proj = project_lanes(isa, c, width, height);
+    // In the clip volume but not projectable: NO_SCREEN. Outside, the projection is unused.
+    let inside = code.simd_le(s(0.0));
+    let code = (inside & !proj.sane)
+        .select(s(NO_SCREEN as f32), code)
+        .to_i32();
+    // Outside the volume, Projected::default(): zeros.
+    let kept = inside & proj.sane;
+    let keep = kept.select(s(1.0), s(0.0)).to_i32();
+    let z = kept.select(proj.z, s(0.0)).to_array();
+    let inv_w = kept.select(proj.inv_w, s(0.0)).to_array();
+    std::array::from_fn(|i| ScreenVertex {
+        // `keep` is 0 or 1.
+        proj: Projected {
+            p: [proj.x[i] * keep[i], proj.y[i] * keep[i]],
+            z: z[i],
+            inv_w: inv_w[i],
+        },
+        code: code[i] as u8,
     })
 }
 

@@ -280,6 +280,14 @@ impl Float for F {
             hi.is_nan()
         )))
     }
+    #[inline(always)]
+    fn to_i32(self) -> [i32; 8] {
+        bytemuck::cast(avx!(_mm256_cvttps_epi32(self.0)))
+    }
+    #[inline(always)]
+    fn trunc_small(self) -> F {
+        F(avx!(_mm256_cvtepi32_ps(_mm256_cvttps_epi32(self.0))))
+    }
 }
 
 impl Int for I {

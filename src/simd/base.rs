@@ -150,6 +150,14 @@ impl Float for F {
     fn clamp(self, lo: F, hi: F) -> F {
         F(self.0.clamp(lo.0, hi.0))
     }
+    #[inline(always)]
+    fn to_i32(self) -> [i32; 8] {
+        bytemuck::cast(self.0.fast_trunc_int())
+    }
+    #[inline(always)]
+    fn trunc_small(self) -> F {
+        F(self.0.fast_trunc_int().round_float())
+    }
 }
 
 impl Int for I {

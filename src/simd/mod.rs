@@ -97,6 +97,12 @@ pub trait Float:
     fn min(self, o: Self) -> Self;
     /// `max(lo, min(hi, self))` with x86 min/max rules; NaN bounds give NaN (as `wide`).
     fn clamp(self, lo: Self, hi: Self) -> Self;
+    /// The lanes converted to `i32`, rounding toward zero; lanes outside the `i32` range
+    /// (and NaN) give an unspecified value.
+    fn to_i32(self) -> [i32; 8];
+    /// Rounded toward zero, for |x| < 2³¹ (other lanes unspecified): through `i32` and back,
+    /// exact in that range.
+    fn trunc_small(self) -> Self;
 }
 
 /// Operations on eight `i32` lanes (wrapping).
@@ -248,6 +254,7 @@ mod tests {
                         a.clamp(lo, hi),
                         m.select(a, b),
                         isa.mask(0b1011_0010).select(a, b),
+                        a.clamp(isa.splat(-2e9), isa.splat(2e9)).trunc_small(),
                     ];
                     for v in f {
                         out.extend(v.to_array().map(f32::to_bits));
@@ -255,6 +262,11 @@ mod tests {
                     let mut px: [f32; 24] = std::array::from_fn(|i| i as f32);
                     isa.store_rgb([a, b, a * b], m, &mut px);
                     out.extend(px.map(f32::to_bits));
+                    out.extend(
+                        a.clamp(isa.splat(-2e9), isa.splat(2e9))
+                            .to_i32()
+                            .map(|i| i as u32),
+                    );
                     for m in [
                         a.simd_lt(b),
                         a.simd_le(b),
@@ -302,6 +314,13 @@ mod tests {
         assert_eq!(fa.simd_lt(fb).to_bitmask(), 0b1001_0000);
         assert_eq!(fa.is_finite().to_bitmask(), 0b1111_1011);
         assert_eq!(Base.mask(0xA5).to_bitmask(), 0xA5);
+        let t = Base.load([2.5, -2.5, 0.99, -0.99, 1e9, -1e9, 8388609.0, -0.0]);
+        let want = [2.0, -2.0, 0.0, -0.0, 1e9, -1e9, 8388609.0, -0.0];
+        assert_eq!(t.trunc_small().to_array().map(f32::abs), want.map(f32::abs));
+        assert_eq!(
+            t.to_i32(),
+            [2, -2, 0, 0, 1_000_000_000, -1_000_000_000, 8388609, 0]
+        );
         let mut px = [-1.0f32; 24];
         Base.store_rgb([fa, fb, fa], Base.mask(0b0000_0110), &mut px);
         let mut want = [-1.0f32; 24];
