@@ -183,7 +183,7 @@ impl<S: Shader> crate::simd::Kernel for Group<'_, S> {
     #[inline(always)]
     fn run<A: Isa>(self, isa: A) {
         let [width, height] = self.size;
-        let v = self.shader.vertices(self.indices);
+        let v = self.shader.vertices(isa, self.indices);
         let mut pos = [Vec4::ZERO; LANES];
         for (k, (p, var)) in v.into_iter().enumerate() {
             pos[k] = p;

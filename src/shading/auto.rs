@@ -254,9 +254,28 @@ fn extent(shape: &crate::light::AreaShape) -> (Vec3, f32) {
 fn vertex_colours(s: &SurfaceInputs<'_>, plan: Option<&BatchPlan>) -> Vec<Vec3> {
     let n = s.positions.len();
     let groups = crate::pipeline::par::map(n.div_ceil(LANES), |g| {
-        s.illuminate_vertices(plan, std::array::from_fn(|k| (g * LANES + k).min(n - 1)))
+        crate::simd::dispatch(VertexColours {
+            s,
+            plan,
+            idx: std::array::from_fn(|k| (g * LANES + k).min(n - 1)),
+        })
     });
     groups.into_iter().flatten().take(n).collect()
+}
+
+/// One group of [`vertex_colours`], compiled per instruction set.
+struct VertexColours<'a, 'b> {
+    s: &'a SurfaceInputs<'b>,
+    plan: Option<&'a BatchPlan>,
+    idx: [usize; LANES],
+}
+
+impl crate::simd::Kernel for VertexColours<'_, '_> {
+    type Output = [Vec3; LANES];
+    #[inline(always)]
+    fn run<A: crate::simd::Isa>(self, isa: A) -> [Vec3; LANES] {
+        self.s.illuminate_vertices(isa, self.plan, self.idx)
+    }
 }
 
 impl Shader for AutoShader<'_> {

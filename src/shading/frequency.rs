@@ -12,7 +12,7 @@ use crate::brdf::Material;
 use crate::illumination::shade;
 use crate::light::Lighting;
 use crate::scene::Camera;
-use crate::simd::{self, Isa};
+use crate::simd::Isa;
 
 /// Where the illumination equation is evaluated.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
@@ -111,10 +111,12 @@ impl SurfaceInputs<'_> {
         plan.shade_runs(isa, self.material, self.lighting, self.camera, runs)
     }
 
-    /// The colours of vertices `idx` (Gouraud's per-vertex evaluation), [`LANES`] at once.
+    /// The colours of vertices `idx` (Gouraud's per-vertex evaluation), [`LANES`] at once
+    /// with the vectors of `isa`.
     #[inline(always)]
-    pub(crate) fn illuminate_vertices(
+    pub(crate) fn illuminate_vertices<A: Isa>(
         &self,
+        isa: A,
         plan: Option<&BatchPlan>,
         idx: [usize; LANES],
     ) -> [Vec3; LANES] {
@@ -122,29 +124,13 @@ impl SurfaceInputs<'_> {
         let n: [[f32; LANES]; 3] = std::array::from_fn(|c| idx.map(|i| self.normals[i][c]));
         let mut out = [[0.0; LANES]; 3];
         let (p, n) = ([&p[0], &p[1], &p[2]], [&n[0], &n[1], &n[2]]);
-        match plan {
-            // Outside the tile raster: `shade` picks the instruction set.
-            Some(plan) => plan.shade(
-                self.material,
-                self.lighting,
-                self.camera,
-                p,
-                n,
-                0xFF,
-                &mut out,
-            ),
-            // The scalar path uses no vectors.
-            None => self.illuminate_runs(
-                simd::Base,
-                None,
-                [BatchRun {
-                    p,
-                    n,
-                    mask: 0xFF,
-                    out: &mut out,
-                }],
-            ),
-        }
+        let run = BatchRun {
+            p,
+            n,
+            mask: 0xFF,
+            out: &mut out,
+        };
+        self.illuminate_runs(isa, plan, [run]);
         std::array::from_fn(|i| Vec3::new(out[0][i], out[1][i], out[2][i]))
     }
 }
@@ -242,10 +228,10 @@ impl Shader for GouraudShader<'_> {
     }
 
     #[inline(always)]
-    fn vertices(&self, idx: [u32; LANES]) -> [(Vec4, Vec3); LANES] {
-        let colour = self
-            .inputs
-            .illuminate_vertices(self.plan.as_ref(), idx.map(|i| i as usize));
+    fn vertices<A: Isa>(&self, isa: A, idx: [u32; LANES]) -> [(Vec4, Vec3); LANES] {
+        let colour =
+            self.inputs
+                .illuminate_vertices(isa, self.plan.as_ref(), idx.map(|i| i as usize));
         std::array::from_fn(|k| (self.inputs.clip(idx[k]), colour[k]))
     }
 

@@ -61,9 +61,10 @@ pub trait Shader: Sync {
     fn vertex(&self, index: u32) -> (Vec4, Self::Varyings);
 
     /// [`Shader::vertex`] for [`LANES`] vertices at once (indices may repeat at the end of
-    /// the mesh); the vertex stage calls this. Its default calls `vertex` lane by lane.
+    /// the mesh); the vertex stage calls this. Its default calls `vertex` lane by lane. `isa`
+    /// is the instruction set the vertex stage runs on, as for [`Shader::fragments`].
     #[inline(always)]
-    fn vertices(&self, indices: [u32; LANES]) -> [(Vec4, Self::Varyings); LANES] {
+    fn vertices<A: Isa>(&self, _isa: A, indices: [u32; LANES]) -> [(Vec4, Self::Varyings); LANES] {
         indices.map(|i| self.vertex(i))
     }
     /// The per-face value of the triangle with these vertex indices.
