@@ -63,6 +63,29 @@ where
     }
 }
 
+/// Calls `f(i, chunk_i)` for the chunks of `size` items (the last may be shorter), in
+/// parallel when enabled.
+pub fn for_each_chunk_mut<T: Send, F: Fn(usize, &mut [T]) + Sync + Send>(
+    items: &mut [T],
+    size: usize,
+    f: F,
+) {
+    #[cfg(feature = "parallel")]
+    {
+        items
+            .par_chunks_mut(size)
+            .enumerate()
+            .for_each(|(i, c)| f(i, c));
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        items
+            .chunks_mut(size)
+            .enumerate()
+            .for_each(|(i, c)| f(i, c));
+    }
+}
+
 /// Calls `f(i, &mut items[i])` for every item, in parallel when enabled.
 pub fn for_each_mut<T: Send, F: Fn(usize, &mut T) + Sync + Send>(items: &mut [T], f: F) {
     #[cfg(feature = "parallel")]

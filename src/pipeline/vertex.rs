@@ -156,41 +156,67 @@ pub fn run<S: Shader>(
         var: [S::Varyings::from_components(|_| 0.0); LANES],
     };
     out.groups.resize(groups, blank);
-    super::par::for_each_mut(&mut out.groups, |g, group| {
-        let first = (range.start + g * LANES) as u32;
+    // Two groups per call: a shader may interleave their work (`Shader::vertices_pair`).
+    super::par::for_each_chunk_mut(&mut out.groups, 2, |p, groups| {
         let last = range.end as u32 - 1;
-        crate::simd::dispatch(Group {
+        let indices = |g: usize| -> [u32; LANES] {
+            let first = (range.start + (2 * p + g) * LANES) as u32;
+            std::array::from_fn(|k| (first + k as u32).min(last))
+        };
+        crate::simd::dispatch(Groups {
             shader,
-            indices: std::array::from_fn(|k| (first + k as u32).min(last)),
+            indices: [indices(0), indices(1)],
             size: [width, height],
-            out: group,
+            out: groups,
         })
     });
 }
 
 /// One group of [`LANES`] vertices through the shader and onto the screen, compiled per
 /// instruction set.
-struct Group<'a, S: Shader> {
+struct Groups<'a, S: Shader> {
     shader: &'a S,
-    indices: [u32; LANES],
+    /// The vertex indices of the two groups (the second unused when `out` holds one).
+    indices: [[u32; LANES]; 2],
     size: [u32; 2],
-    out: &'a mut VertexGroup<S::Varyings>,
+    /// One or two groups.
+    out: &'a mut [VertexGroup<S::Varyings>],
 }
 
-impl<S: Shader> crate::simd::Kernel for Group<'_, S> {
+impl<S: Shader> crate::simd::Kernel for Groups<'_, S> {
     type Output = ();
 
     #[inline(always)]
     fn run<A: Isa>(self, isa: A) {
-        let [width, height] = self.size;
-        let v = self.shader.vertices(isa, self.indices);
-        let mut pos = [Vec4::ZERO; LANES];
-        for (k, (p, var)) in v.into_iter().enumerate() {
-            pos[k] = p;
-            self.out.var[k] = var;
+        let size = self.size;
+        match self.out {
+            [a, b] => {
+                let [va, vb] = self.shader.vertices_pair(isa, self.indices);
+                store(isa, va, a, size);
+                store(isa, vb, b, size);
+            }
+            [a] => store(isa, self.shader.vertices(isa, self.indices[0]), a, size),
+            _ => {}
         }
-        self.out.screen = to_screen_lanes(isa, &pos, width, height);
     }
+}
+
+/// Puts a group's shaded vertices into `out`, projecting them. A function, not a closure:
+/// it must inline into the instruction-set clone (a closure may stay out of line, and then its
+/// vector intrinsics become calls).
+#[inline(always)]
+fn store<A: Isa, V>(
+    isa: A,
+    v: [(Vec4, V); LANES],
+    out: &mut VertexGroup<V>,
+    [width, height]: [u32; 2],
+) {
+    let mut pos = [Vec4::ZERO; LANES];
+    for (k, (p, var)) in v.into_iter().enumerate() {
+        pos[k] = p;
+        out.var[k] = var;
+    }
+    out.screen = to_screen_lanes(isa, &pos, width, height);
 }
 
 #[cfg(test)]

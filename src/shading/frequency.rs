@@ -111,6 +111,40 @@ impl SurfaceInputs<'_> {
         plan.shade_runs(isa, self.material, self.lighting, self.camera, runs)
     }
 
+    /// [`Self::illuminate_vertices`] for two groups, their runs side by side.
+    #[inline(always)]
+    pub(crate) fn illuminate_vertex_pair<A: Isa>(
+        &self,
+        isa: A,
+        plan: Option<&BatchPlan>,
+        [ia, ib]: [[usize; LANES]; 2],
+    ) -> [[Vec3; LANES]; 2] {
+        let gather = |idx: [usize; LANES], v: &[Vec3]| -> [[f32; LANES]; 3] {
+            std::array::from_fn(|c| idx.map(|i| v[i][c]))
+        };
+        let (pa, na) = (gather(ia, self.positions), gather(ia, self.normals));
+        let (pb, nb) = (gather(ib, self.positions), gather(ib, self.normals));
+        let (mut oa, mut ob) = ([[0.0; LANES]; 3], [[0.0; LANES]; 3]);
+        let runs = [
+            BatchRun {
+                p: [&pa[0], &pa[1], &pa[2]],
+                n: [&na[0], &na[1], &na[2]],
+                mask: 0xFF,
+                out: &mut oa,
+            },
+            BatchRun {
+                p: [&pb[0], &pb[1], &pb[2]],
+                n: [&nb[0], &nb[1], &nb[2]],
+                mask: 0xFF,
+                out: &mut ob,
+            },
+        ];
+        self.illuminate_runs(isa, plan, runs);
+        let colours =
+            |o: &ColorLanes| std::array::from_fn(|i| Vec3::new(o[0][i], o[1][i], o[2][i]));
+        [colours(&oa), colours(&ob)]
+    }
+
     /// The colours of vertices `idx` (Gouraud's per-vertex evaluation), [`LANES`] at once
     /// with the vectors of `isa`.
     #[inline(always)]
@@ -236,6 +270,23 @@ impl Shader for GouraudShader<'_> {
     }
 
     #[inline(always)]
+    fn vertices_pair<A: Isa>(
+        &self,
+        isa: A,
+        [a, b]: [[u32; LANES]; 2],
+    ) -> [[(Vec4, Vec3); LANES]; 2] {
+        let [ca, cb] = self.inputs.illuminate_vertex_pair(
+            isa,
+            self.plan.as_ref(),
+            [a.map(|i| i as usize), b.map(|i| i as usize)],
+        );
+        [
+            std::array::from_fn(|k| (self.inputs.clip(a[k]), ca[k])),
+            std::array::from_fn(|k| (self.inputs.clip(b[k]), cb[k])),
+        ]
+    }
+
+    #[inline(always)]
     fn face(&self, _: [u32; 3]) {}
 
     #[inline(always)]
@@ -313,5 +364,62 @@ fn position_normal<'a>(
         n: [v.component(3), v.component(4), v.component(5)],
         mask,
         out,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::simd::{Base, Kernel};
+
+    /// Both groups of `vertices_pair` and the two `vertices` calls, as bit patterns.
+    struct PairVsAlone<'a>(&'a GouraudShader<'a>, [[u32; LANES]; 2]);
+    impl Kernel for PairVsAlone<'_> {
+        type Output = [Vec<u32>; 2];
+        fn run<A: Isa>(self, isa: A) -> [Vec<u32>; 2] {
+            let bits = |v: &[(Vec4, Vec3)]| -> Vec<u32> {
+                v.iter()
+                    .flat_map(|(p, c)| p.to_array().into_iter().chain(c.to_array()))
+                    .map(f32::to_bits)
+                    .collect()
+            };
+            let [a, b] = self.1;
+            let pair = self.0.vertices_pair(isa, [a, b]);
+            let alone = [self.0.vertices(isa, a), self.0.vertices(isa, b)];
+            [bits(pair.as_flattened()), bits(alone.as_flattened())]
+        }
+    }
+
+    /// Gouraud's pair of vertex groups (lit side by side) equals the two groups alone, bit
+    /// for bit, on every instruction set.
+    #[test]
+    fn gouraud_vertex_pair_equals_two_groups() {
+        let scene = crate::Scene::showcase();
+        let object = &scene.objects[0];
+        let inputs = SurfaceInputs {
+            positions: &object.mesh.positions,
+            normals: &object.mesh.normals,
+            material: &object.material,
+            lighting: &scene.lighting,
+            camera: &scene.camera,
+            view_proj: scene.camera.projection(4.0 / 3.0) * scene.camera.view(),
+        };
+        let shader = GouraudShader::new(inputs);
+        assert!(
+            shader.plan.is_some(),
+            "the batch path is what the pair interleaves"
+        );
+        let n = object.mesh.positions.len() as u32;
+        for start in [0, 8, n / 3, n.saturating_sub(16)] {
+            let group = |g: u32| std::array::from_fn(|k| (start + 8 * g + k as u32).min(n - 1));
+            let idx = [group(0), group(1)];
+            let [pair, alone] = PairVsAlone(&shader, idx).run(Base);
+            assert_eq!(pair, alone, "baseline, from vertex {start}");
+            #[cfg(target_arch = "x86_64")]
+            if crate::simd::avx2::detected() {
+                let [pair, alone] = crate::simd::avx2::run(PairVsAlone(&shader, idx));
+                assert_eq!(pair, alone, "AVX2, from vertex {start}");
+            }
+        }
     }
 }

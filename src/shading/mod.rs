@@ -67,6 +67,17 @@ pub trait Shader: Sync {
     fn vertices<A: Isa>(&self, _isa: A, indices: [u32; LANES]) -> [(Vec4, Self::Varyings); LANES] {
         indices.map(|i| self.vertex(i))
     }
+    /// [`Shader::vertices`] for two groups (the vertex stage runs them in pairs). Its default
+    /// makes the two calls; a shader with long dependency chains overrides it to interleave
+    /// the groups' work. Must give the same values as the two calls.
+    #[inline(always)]
+    fn vertices_pair<A: Isa>(
+        &self,
+        isa: A,
+        [a, b]: [[u32; LANES]; 2],
+    ) -> [[(Vec4, Self::Varyings); LANES]; 2] {
+        [self.vertices(isa, a), self.vertices(isa, b)]
+    }
     /// The per-face value of the triangle with these vertex indices.
     fn face(&self, indices: [u32; 3]) -> Self::Face;
     /// Linear RGB colour of a fragment.
