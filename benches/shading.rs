@@ -180,18 +180,8 @@ fn bench(c: &mut Criterion) {
                             &lighting,
                             &camera,
                             [
-                                BatchRun {
-                                    p: [&pa[0], &pa[1], &pa[2]],
-                                    n: [&na[0], &na[1], &na[2]],
-                                    mask: 0xFF,
-                                    out: oa,
-                                },
-                                BatchRun {
-                                    p: [&pb[0], &pb[1], &pb[2]],
-                                    n: [&nb[0], &nb[1], &nb[2]],
-                                    mask: 0xFF,
-                                    out: ob,
-                                },
+                                BatchRun::new(pa, na, 0xFF, oa),
+                                BatchRun::new(pb, nb, 0xFF, ob),
                             ],
                         );
                         for o in &out {

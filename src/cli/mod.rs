@@ -125,8 +125,9 @@ struct RenderArgs {
     /// Render this many timed frames after two warm-up frames (for --stats).
     #[arg(long, default_value_t = 1)]
     frames: usize,
-    /// Print one JSON line: median and fastest frame time, the median frame's stage breakdown, the counters (triangles,
-    /// fragments, pixels shaded) and the peak RSS before the PNG encode.
+    /// Print one JSON line: median and fastest frame time, the median frame's stage
+    /// breakdown, the counters (triangles, fragments, pixels shaded) and the peak RSS before
+    /// the PNG encode.
     #[arg(long)]
     stats: bool,
 }

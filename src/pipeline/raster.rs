@@ -131,20 +131,25 @@ impl<V: Varyings, F: Copy> TileScratch<V, F> {
         }
     }
 
-    /// The stored varyings (component arrays) of the run of [`LANES`] pixels from `idx`
-    /// (a multiple of [`LANES`]).
+    /// Where in `soa` the component arrays of the run of [`LANES`] pixels from `idx` (a
+    /// multiple of [`LANES`]) lie.
+    #[inline(always)]
+    fn span(idx: usize) -> std::ops::Range<usize> {
+        let (g, n) = (idx / LANES, V::COMPONENTS);
+        g * n..g * n + n
+    }
+
+    /// The stored varyings (component arrays) of the run of [`LANES`] pixels from `idx`.
     #[inline(always)]
     fn varyings(&mut self, idx: usize) -> &mut [[f32; LANES]] {
-        let (g, n) = (idx / LANES, V::COMPONENTS);
-        &mut self.soa[g * n..g * n + n]
+        &mut self.soa[Self::span(idx)]
     }
 
     /// The run from `idx` (a multiple of [`LANES`]) as [`Shader::fragments`]' arguments.
     #[inline(always)]
     fn run<'a>(&'a self, idx: usize, mask: u8, out: &'a mut ColorLanes) -> Run<'a, V, F> {
-        let (g, n) = (idx / LANES, V::COMPONENTS);
         Run {
-            varyings: Lanes::new(&self.soa[g * n..g * n + n]),
+            varyings: Lanes::new(&self.soa[Self::span(idx)]),
             faces: self.faces[idx..idx + LANES].try_into().unwrap(),
             mask,
             out,
@@ -232,6 +237,8 @@ struct RowSteps<A: Isa> {
     isa: A,
     /// ∂E_i/∂x per pixel.
     steps: [i64; 3],
+    /// ∂E_i/∂y per pixel: from one block row to the next.
+    row_steps: [i64; 3],
     bias: [i64; 3],
     /// Every |step| fits the i32 lanes (edges shorter than ~2000 px in y); else the exact
     /// edge test runs in i64 lane by lane.
@@ -253,6 +260,7 @@ impl<A: Isa> RowSteps<A> {
         RowSteps {
             isa,
             steps,
+            row_steps: tri.edges.map(|e| e.b as i64 * ONE),
             bias: tri.edges.map(|e| e.bias()),
             narrow: steps.iter().all(|s| s.abs() < MAX_I32_STEP),
             lane_steps: steps.map(|s| isa.splat_i(s as i32) * lane_i),
@@ -295,6 +303,7 @@ fn block<S: Shader, A: Isa, const FULL: bool, const DEFER: bool>(
     let RowSteps {
         isa,
         steps,
+        row_steps: dy,
         bias,
         narrow,
         lane_steps,
@@ -306,7 +315,6 @@ fn block<S: Shader, A: Isa, const FULL: bool, const DEFER: bool>(
     let mut next = tri
         .edges
         .map(|e| e.eval(sx, rect.rows[0] as i64 * ONE + HALF));
-    let dy = tri.edges.map(|e| e.b as i64 * ONE);
     for py in rect.rows[0]..=rect.rows[1] {
         let base = next;
         next = [base[0] + dy[0], base[1] + dy[1], base[2] + dy[2]];

@@ -227,13 +227,14 @@ pub fn project(pos: Vec4, width: u32, height: u32) -> Option<Projected> {
 }
 
 /// [`project`] for [`LANES`] positions at once (components `x`, `y`, `z`, `w` lane by lane)
-/// with the vectors of `isa`: the same operations in the same order, so the same bits. Lane
-/// `i` holds `project`'s value where bit `i` of [`ProjectedLanes::sane`] is set, and
-/// [`Projected::default`]'s zeros elsewhere.
+/// with the vectors of `isa`: the same operations in the same order, so the same bits. Lanes
+/// in `keep` that are [`ProjectedLanes::sane`] hold `project`'s value, the others
+/// [`Projected::default`]'s zeros.
 #[inline(always)]
 pub fn project_lanes<A: Isa>(
     isa: A,
     [x, y, z, w]: [A::F; 4],
+    keep: A::M,
     width: u32,
     height: u32,
 ) -> ProjectedLanes<A> {
@@ -250,12 +251,12 @@ pub fn project_lanes<A: Isa>(
         & fx.abs().simd_le(s(MAX_FIXED))
         & fy.abs().simd_le(s(MAX_FIXED))
         & zi.is_finite();
-    let zero = s(0.0);
+    let (ok, zero) = (keep & sane, s(0.0));
     ProjectedLanes {
-        x: round_lanes(isa, sane.select(fx, zero)),
-        y: round_lanes(isa, sane.select(fy, zero)),
-        z: sane.select(zi, zero),
-        inv_w: sane.select(iw, zero),
+        x: round_lanes(isa, ok.select(fx, zero)),
+        y: round_lanes(isa, ok.select(fy, zero)),
+        z: ok.select(zi, zero),
+        inv_w: ok.select(iw, zero),
         sane,
     }
 }

@@ -67,21 +67,17 @@ pub fn to_screen_lanes<A: Isa>(
         let outside = !d.simd_ge(s(0.0));
         code += outside.select(s((1u32 << i) as f32), s(0.0));
     }
-    let proj = project_lanes(isa, c, width, height);
-    // In the clip volume but not projectable: NO_SCREEN. Outside, the projection is unused.
+    // Outside the clip volume the vertex gets Projected::default(): zeros.
     let inside = code.simd_le(s(0.0));
+    let proj = project_lanes(isa, c, inside, width, height);
+    // In the clip volume but not projectable: NO_SCREEN.
     let code = (inside & !proj.sane)
         .select(s(NO_SCREEN as f32), code)
         .to_i32();
-    // Outside the volume, Projected::default(): zeros.
-    let kept = inside & proj.sane;
-    let keep = kept.select(s(1.0), s(0.0)).to_i32();
-    let z = kept.select(proj.z, s(0.0)).to_array();
-    let inv_w = kept.select(proj.inv_w, s(0.0)).to_array();
+    let (z, inv_w) = (proj.z.to_array(), proj.inv_w.to_array());
     std::array::from_fn(|i| ScreenVertex {
-        // `keep` is 0 or 1.
         proj: Projected {
-            p: [proj.x[i] * keep[i], proj.y[i] * keep[i]],
+            p: [proj.x[i], proj.y[i]],
             z: z[i],
             inv_w: inv_w[i],
         },

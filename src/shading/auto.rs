@@ -274,7 +274,8 @@ impl crate::simd::Kernel for VertexColours<'_, '_> {
     type Output = [Vec3; LANES];
     #[inline(always)]
     fn run<A: crate::simd::Isa>(self, isa: A) -> [Vec3; LANES] {
-        self.s.illuminate_vertices(isa, self.plan, self.idx)
+        let [colours] = self.s.illuminate_vertices(isa, self.plan, [self.idx]);
+        colours
     }
 }
 

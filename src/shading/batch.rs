@@ -210,6 +210,19 @@ pub struct BatchRun<'a> {
     pub out: &'a mut ColorLanes,
 }
 
+impl<'a> BatchRun<'a> {
+    /// The run of positions `p` and normals `n` (component arrays).
+    #[inline(always)]
+    pub fn new(p: &'a [L; 3], n: &'a [L; 3], mask: u8, out: &'a mut ColorLanes) -> Self {
+        BatchRun {
+            p: [&p[0], &p[1], &p[2]],
+            n: [&n[0], &n[1], &n[2]],
+            mask,
+            out,
+        }
+    }
+}
+
 /// `G` vectors side by side, one per run: each operation applies to all of them, so the
 /// compiler emits the runs' independent instructions next to each other.
 #[derive(Clone, Copy)]
@@ -690,18 +703,8 @@ mod tests {
                                 &lighting,
                                 &camera,
                                 [
-                                    BatchRun {
-                                        p: [&pc[0], &pc[1], &pc[2]],
-                                        n: [&nc[0], &nc[1], &nc[2]],
-                                        mask: 0b1011_1111,
-                                        out: pa,
-                                    },
-                                    BatchRun {
-                                        p: [&pr[0], &pr[1], &pr[2]],
-                                        n: [&nr[0], &nr[1], &nr[2]],
-                                        mask: 0b0101_1010,
-                                        out: pb,
-                                    },
+                                    BatchRun::new(&pc, &nc, 0b1011_1111, pa),
+                                    BatchRun::new(&pr, &nr, 0b0101_1010, pb),
                                 ],
                             );
                             let bits = |c: &ColorLanes| c.map(|l| l.map(f32::to_bits));

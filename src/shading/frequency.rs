@@ -111,61 +111,40 @@ impl SurfaceInputs<'_> {
         plan.shade_runs(isa, self.material, self.lighting, self.camera, runs)
     }
 
-    /// [`Self::illuminate_vertices`] for two groups, their runs side by side.
+    /// The colours of the vertices `idx` (Gouraud's per-vertex evaluation), `G` groups of
+    /// [`LANES`] at once with the vectors of `isa`, the groups' runs side by side.
     #[inline(always)]
-    pub(crate) fn illuminate_vertex_pair<A: Isa>(
+    pub(crate) fn illuminate_vertices<A: Isa, const G: usize>(
         &self,
         isa: A,
         plan: Option<&BatchPlan>,
-        [ia, ib]: [[usize; LANES]; 2],
-    ) -> [[Vec3; LANES]; 2] {
-        let gather = |idx: [usize; LANES], v: &[Vec3]| -> [[f32; LANES]; 3] {
-            std::array::from_fn(|c| idx.map(|i| v[i][c]))
-        };
-        let (pa, na) = (gather(ia, self.positions), gather(ia, self.normals));
-        let (pb, nb) = (gather(ib, self.positions), gather(ib, self.normals));
-        let (mut oa, mut ob) = ([[0.0; LANES]; 3], [[0.0; LANES]; 3]);
-        let runs = [
-            BatchRun {
-                p: [&pa[0], &pa[1], &pa[2]],
-                n: [&na[0], &na[1], &na[2]],
-                mask: 0xFF,
-                out: &mut oa,
-            },
-            BatchRun {
-                p: [&pb[0], &pb[1], &pb[2]],
-                n: [&nb[0], &nb[1], &nb[2]],
-                mask: 0xFF,
-                out: &mut ob,
-            },
-        ];
+        idx: [[usize; LANES]; G],
+    ) -> [[Vec3; LANES]; G] {
+        // Plain loops: `array::from_fn`/`map` may stay out of line (see `batch::each`).
+        let (mut p, mut n) = ([[[0.0; LANES]; 3]; G], [[[0.0; LANES]; 3]; G]);
+        for g in 0..G {
+            for (k, &i) in idx[g].iter().enumerate() {
+                for c in 0..3 {
+                    p[g][c][k] = self.positions[i][c];
+                    n[g][c][k] = self.normals[i][c];
+                }
+            }
+        }
+        let mut out = [[[0.0; LANES]; 3]; G];
+        let mut g = 0;
+        let runs = out.each_mut().map(|o| {
+            let run = BatchRun::new(&p[g], &n[g], 0xFF, o);
+            g += 1;
+            run
+        });
         self.illuminate_runs(isa, plan, runs);
-        let colours =
-            |o: &ColorLanes| std::array::from_fn(|i| Vec3::new(o[0][i], o[1][i], o[2][i]));
-        [colours(&oa), colours(&ob)]
-    }
-
-    /// The colours of vertices `idx` (Gouraud's per-vertex evaluation), [`LANES`] at once
-    /// with the vectors of `isa`.
-    #[inline(always)]
-    pub(crate) fn illuminate_vertices<A: Isa>(
-        &self,
-        isa: A,
-        plan: Option<&BatchPlan>,
-        idx: [usize; LANES],
-    ) -> [Vec3; LANES] {
-        let p: [[f32; LANES]; 3] = std::array::from_fn(|c| idx.map(|i| self.positions[i][c]));
-        let n: [[f32; LANES]; 3] = std::array::from_fn(|c| idx.map(|i| self.normals[i][c]));
-        let mut out = [[0.0; LANES]; 3];
-        let (p, n) = ([&p[0], &p[1], &p[2]], [&n[0], &n[1], &n[2]]);
-        let run = BatchRun {
-            p,
-            n,
-            mask: 0xFF,
-            out: &mut out,
-        };
-        self.illuminate_runs(isa, plan, [run]);
-        std::array::from_fn(|i| Vec3::new(out[0][i], out[1][i], out[2][i]))
+        let mut colours = [[Vec3::ZERO; LANES]; G];
+        for (c, o) in colours.iter_mut().zip(&out) {
+            for (i, v) in c.iter_mut().enumerate() {
+                *v = Vec3::new(o[0][i], o[1][i], o[2][i]);
+            }
+        }
+        colours
     }
 }
 
@@ -183,6 +162,27 @@ impl<'a> GouraudShader<'a> {
     pub fn new(inputs: SurfaceInputs<'a>) -> Self {
         let plan = BatchPlan::new(inputs.material, inputs.lighting, inputs.camera);
         GouraudShader { inputs, plan }
+    }
+
+    /// [`Shader::vertices`] for `G` groups, lit side by side.
+    #[inline(always)]
+    fn vertex_groups<A: Isa, const G: usize>(
+        &self,
+        isa: A,
+        idx: [[u32; LANES]; G],
+    ) -> [[(Vec4, Vec3); LANES]; G] {
+        let colours = self.inputs.illuminate_vertices(
+            isa,
+            self.plan.as_ref(),
+            idx.map(|g| g.map(|i| i as usize)),
+        );
+        let mut out = [[(Vec4::ZERO, Vec3::ZERO); LANES]; G];
+        for (g, group) in out.iter_mut().enumerate() {
+            for (k, v) in group.iter_mut().enumerate() {
+                *v = (self.inputs.clip(idx[g][k]), colours[g][k]);
+            }
+        }
+        out
     }
 }
 /// Illumination once per fragment; [`LANES`] fragments at a time through a
@@ -263,27 +263,13 @@ impl Shader for GouraudShader<'_> {
 
     #[inline(always)]
     fn vertices<A: Isa>(&self, isa: A, idx: [u32; LANES]) -> [(Vec4, Vec3); LANES] {
-        let colour =
-            self.inputs
-                .illuminate_vertices(isa, self.plan.as_ref(), idx.map(|i| i as usize));
-        std::array::from_fn(|k| (self.inputs.clip(idx[k]), colour[k]))
+        let [v] = self.vertex_groups(isa, [idx]);
+        v
     }
 
     #[inline(always)]
-    fn vertices_pair<A: Isa>(
-        &self,
-        isa: A,
-        [a, b]: [[u32; LANES]; 2],
-    ) -> [[(Vec4, Vec3); LANES]; 2] {
-        let [ca, cb] = self.inputs.illuminate_vertex_pair(
-            isa,
-            self.plan.as_ref(),
-            [a.map(|i| i as usize), b.map(|i| i as usize)],
-        );
-        [
-            std::array::from_fn(|k| (self.inputs.clip(a[k]), ca[k])),
-            std::array::from_fn(|k| (self.inputs.clip(b[k]), cb[k])),
-        ]
+    fn vertices_pair<A: Isa>(&self, isa: A, idx: [[u32; LANES]; 2]) -> [[(Vec4, Vec3); LANES]; 2] {
+        self.vertex_groups(isa, idx)
     }
 
     #[inline(always)]
