@@ -27,7 +27,7 @@ use std::any::Any;
 use crate::shading::{Shader, Varyings};
 use crate::simd;
 use clip::{clip_triangle, MAX_CLIPPED};
-use setup::{setup, setup_projected, Point, Setup, Triangle};
+use setup::{setup, Point, Setup, Shape, Triangle};
 use vertex::{ClipVertex, NO_SCREEN};
 
 #[cfg(not(target_arch = "wasm32"))]
@@ -112,19 +112,55 @@ impl<V: Varyings, F: Copy> Chunk<V, F> {
     #[inline]
     fn push(&mut self, tri: Triangle<V, F>, tiles_x: u32) -> bool {
         match Point::of(&tri) {
+            None => self.push_triangle(tri, tiles_x),
+            Some(Ok(p)) => self.push_point(p, tiles_x),
+            Some(Err(())) => false,
+        }
+    }
+
+    /// [`Chunk::push`] for the triangle of `shape` on the shared vertices `idx`, whose
+    /// varyings (in `order`, see [`setup::shape`]) and face value are fetched only now, for
+    /// what is kept, straight into the triangle or point (not through a set-up copy).
+    #[inline(always)]
+    fn push_shape<S: Shader<Varyings = V, Face = F>>(
+        &mut self,
+        (shape, order): (Shape, [usize; 3]),
+        idx: &[u32; 3],
+        verts: &vertex::Vertices<V>,
+        shader: &S,
+        tiles_x: u32,
+    ) -> bool {
+        let at = order.map(|k| idx[k]);
+        match shape.sample() {
             None => {
-                bin::bin(&mut self.bins, self.tris.len() as u32, &tri, tiles_x);
-                self.tris.push(tri);
-                true
+                let tri = Triangle {
+                    shape,
+                    var: at.map(|i| verts.var(i)),
+                    face: shader.face(*idx),
+                };
+                self.push_triangle(tri, tiles_x)
             }
-            Some(Ok(p)) => {
-                let [x, y] = p.xy.map(|c| c as u32 / framebuffer::TILE);
-                self.bins.lists[(y * tiles_x + x) as usize].push(POINT | self.points.len() as u32);
-                self.points.push(p);
-                true
+            Some(Ok(s)) => {
+                let var = at.map(|i| verts.var(i));
+                self.push_point(s.point(var.each_ref(), shader.face(*idx)), tiles_x)
             }
             Some(Err(())) => false,
         }
+    }
+
+    #[inline(always)]
+    fn push_triangle(&mut self, tri: Triangle<V, F>, tiles_x: u32) -> bool {
+        bin::bin(&mut self.bins, self.tris.len() as u32, &tri, tiles_x);
+        self.tris.push(tri);
+        true
+    }
+
+    #[inline(always)]
+    fn push_point(&mut self, p: Point<V, F>, tiles_x: u32) -> bool {
+        let [x, y] = p.xy.map(|c| c as u32 / framebuffer::TILE);
+        self.bins.lists[(y * tiles_x + x) as usize].push(POINT | self.points.len() as u32);
+        self.points.push(p);
+        true
     }
 }
 
@@ -441,22 +477,11 @@ fn front_end<S: Shader>(
         if any & !NO_SCREEN == 0 {
             // Inside the clip volume: set up from the shared projected vertices, fetching
             // the varyings only for a triangle that is kept.
-            let s = if any == 0 {
-                setup_projected(
-                    [sv[0].proj, sv[1].proj, sv[2].proj],
-                    || idx.map(|i| verts.var(i)),
-                    || shader.face(*idx),
-                    width,
-                    height,
-                    cull,
-                )
-            } else {
-                Setup::Empty
-            };
-            let kept = match s {
-                Setup::Ready(tri) => ch.push(tri, tiles_x),
-                Setup::Empty | Setup::Culled => false,
-            };
+            let kept = any == 0
+                && match setup::shape([sv[0].proj, sv[1].proj, sv[2].proj], width, height, cull) {
+                    Ok(s) => ch.push_shape(s, idx, verts, shader, tiles_x),
+                    Err(_) => false,
+                };
             ch.culled += !kept as u64;
             continue;
         }

@@ -82,9 +82,9 @@ impl Edge {
     }
 }
 
-/// A triangle ready to rasterize.
+/// A set-up triangle's geometry: everything a tile needs but its varyings and face value.
 #[derive(Clone, Copy, Debug)]
-pub struct Triangle<V, F> {
+pub struct Shape {
     /// Edges opposite vertex 0, 1, 2 (so `E_i / area` is the barycentric weight of vertex i).
     pub edges: [Edge; 3],
     /// Inclusive pixel bounding box of the covered samples, clamped to the viewport.
@@ -97,10 +97,26 @@ pub struct Triangle<V, F> {
     pub inv_w: [f32; 3],
     /// 1 / (2·area) in fixed-point units².
     pub inv_area: f32,
+}
+
+/// A triangle ready to rasterize: its [`Shape`] (reached through `Deref`: `tri.edges`) and
+/// what is interpolated or shared across it.
+#[derive(Clone, Copy, Debug)]
+pub struct Triangle<V, F> {
+    /// The geometry.
+    pub shape: Shape,
     /// Vertex varyings.
     pub var: [V; 3],
     /// Per-face value (flat shading).
     pub face: F,
+}
+
+impl<V, F> std::ops::Deref for Triangle<V, F> {
+    type Target = Shape;
+    #[inline(always)]
+    fn deref(&self) -> &Shape {
+        &self.shape
+    }
 }
 
 /// A triangle whose bounding box holds a single sample, reduced to the one fragment it
@@ -118,24 +134,54 @@ pub struct Point<V, F> {
     pub face: F,
 }
 
-impl<V: Varyings, F: Copy> Point<V, F> {
-    /// The fragment of `tri` if it covers exactly one sample and its bounding box is at most
-    /// 2×2 samples: `Some(Ok)` then, `Some(Err(()))` when it covers none (it draws nothing),
-    /// `None` otherwise. Depth and varyings are computed with exactly the operations (and
-    /// order) of the block rasterizer, whose 8-pixel rows start at a multiple of 8, so the
-    /// fragment is bit-identical to the one rasterizing would produce.
-    #[inline]
-    pub fn of(tri: &Triangle<V, F>) -> Option<Result<Self, ()>> {
-        if tri.max[0] - tri.min[0] > 1 || tri.max[1] - tri.min[1] > 1 {
+/// The one sample a small triangle covers ([`Shape::sample`]): its pixel, depth and the
+/// perspective-correct weights of the three vertices there.
+#[derive(Clone, Copy, Debug)]
+pub struct Sample {
+    /// The pixel.
+    pub xy: [u16; 2],
+    /// z/w at the sample.
+    pub z: f32,
+    /// Weights of vertices 0, 1, 2 (they sum to ~1).
+    pub w: [f32; 3],
+}
+
+impl Sample {
+    /// The fragment of the triangle with these vertex varyings and face value.
+    #[inline(always)]
+    pub fn point<V: Varyings, F>(&self, var: [&V; 3], face: F) -> Point<V, F> {
+        let w = self.w;
+        Point {
+            xy: self.xy,
+            z: self.z,
+            var: V::from_components(|c| {
+                let v = var.map(|v| v.component(c));
+                v[0] * w[0] + v[1] * w[1] + v[2] * w[2]
+            }),
+            face,
+        }
+    }
+}
+
+impl Shape {
+    /// The sample the triangle covers if it covers exactly one and its bounding box is at
+    /// most 2×2 samples: `Some(Ok)` then, `Some(Err(()))` when it covers none (it draws
+    /// nothing), `None` otherwise. Depth and weights are computed with exactly the operations
+    /// (and order) of the block rasterizer, whose 8-pixel rows start at a multiple of 8, so
+    /// the fragment is bit-identical to the one rasterizing would produce. Needs no
+    /// varyings: the front end fetches them only for what it keeps.
+    #[inline(always)]
+    pub fn sample(&self) -> Option<Result<Sample, ()>> {
+        if self.max[0] - self.min[0] > 1 || self.max[1] - self.min[1] > 1 {
             return None;
         }
         let covered = |x: i32, y: i32| {
             let (sx, sy) = (x as i64 * ONE + HALF, y as i64 * ONE + HALF);
-            tri.edges.iter().all(|e| e.eval(sx, sy) >= e.bias())
+            self.edges.iter().all(|e| e.eval(sx, sy) >= e.bias())
         };
         let mut hit = None;
-        for y in tri.min[1]..=tri.max[1] {
-            for x in tri.min[0]..=tri.max[0] {
+        for y in self.min[1]..=self.max[1] {
+            for x in self.min[0]..=self.max[0] {
                 if covered(x, y) {
                     if hit.is_some() {
                         return None;
@@ -151,24 +197,29 @@ impl<V: Varyings, F: Copy> Point<V, F> {
         // The row's first sample and this pixel's lane in it (rasterizer: RowSteps, block).
         let (bx, lane) = (x & !7, (x & 7) as f32);
         let l: [f32; 3] = std::array::from_fn(|k| {
-            let e = &tri.edges[k];
+            let e = &self.edges[k];
             let base = e.eval(bx as i64 * ONE + HALF, sy);
-            base as f32 * tri.inv_area + (e.a as i64 * ONE) as f32 * tri.inv_area * lane
+            base as f32 * self.inv_area + (e.a as i64 * ONE) as f32 * self.inv_area * lane
         });
-        let z = l[0] * tri.z[0] + l[1] * tri.z[1] + l[2] * tri.z[2];
-        let q: [f32; 3] = std::array::from_fn(|k| l[k] * tri.inv_w[k]);
+        let z = l[0] * self.z[0] + l[1] * self.z[1] + l[2] * self.z[2];
+        let q: [f32; 3] = std::array::from_fn(|k| l[k] * self.inv_w[k]);
         let s = 1.0 / (q[0] + q[1] + q[2]);
-        let w = q.map(|q| q * s);
-        let var = V::from_components(|c| {
-            let v = tri.var.each_ref().map(|v| v.component(c));
-            v[0] * w[0] + v[1] * w[1] + v[2] * w[2]
-        });
-        Some(Ok(Point {
+        Some(Ok(Sample {
             xy: [x as u16, y as u16],
             z,
-            var,
-            face: tri.face,
+            w: q.map(|q| q * s),
         }))
+    }
+}
+
+impl<V: Varyings, F: Copy> Point<V, F> {
+    /// The fragment of `tri` if it covers exactly one sample and its bounding box is at most
+    /// 2×2 samples: `Some(Ok)` then, `Some(Err(()))` when it covers none, `None` otherwise
+    /// ([`Shape::sample`]).
+    #[inline]
+    pub fn of(tri: &Triangle<V, F>) -> Option<Result<Self, ()>> {
+        let s = tri.shape.sample()?;
+        Some(s.map(|s| s.point(tri.var.each_ref(), tri.face)))
     }
 }
 
@@ -320,6 +371,39 @@ pub fn setup_projected<V: Copy, F: Copy>(
     height: u32,
     cull: CullMode,
 ) -> Setup<V, F> {
+    match shape(v, width, height, cull) {
+        Ok((shape, order)) => {
+            let var = var();
+            Setup::Ready(Triangle {
+                shape,
+                var: order.map(|k| var[k]),
+                face: face(),
+            })
+        }
+        Err(Rejected::Empty) => Setup::Empty,
+        Err(Rejected::Culled) => Setup::Culled,
+    }
+}
+
+/// Why [`shape`] set no triangle up.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Rejected {
+    /// Zero area after snapping, or no covered sample inside the viewport.
+    Empty,
+    /// Discarded by the cull mode.
+    Culled,
+}
+
+/// The geometry of the triangle on projected vertices `v`, and the order in which its
+/// vertices' varyings belong to it (`[0, 1, 2]`, or `[0, 2, 1]` for a front face, whose
+/// winding is turned so that the edge functions are positive inside).
+#[inline(always)]
+pub fn shape(
+    v: [Projected; 3],
+    width: u32,
+    height: u32,
+    cull: CullMode,
+) -> Result<(Shape, [usize; 3]), Rejected> {
     let mut p = v.map(|v| [v.p[0] as i64, v.p[1] as i64]);
     let mut z = v.map(|v| v.z);
     let mut inv_w = v.map(|v| v.inv_w);
@@ -327,12 +411,12 @@ pub fn setup_projected<V: Copy, F: Copy>(
     // y axis flips between NDC and the image.
     let area = Edge::new(p[0], p[1]).eval(p[2][0], p[2][1]);
     if area == 0 {
-        return Setup::Empty;
+        return Err(Rejected::Empty);
     }
     let front = area < 0;
     match cull {
-        CullMode::Back if !front => return Setup::Culled,
-        CullMode::Front if front => return Setup::Culled,
+        CullMode::Back if !front => return Err(Rejected::Culled),
+        CullMode::Front if front => return Err(Rejected::Culled),
         _ => {}
     }
     let area = if front {
@@ -356,13 +440,9 @@ pub fn setup_projected<V: Copy, F: Copy>(
         last(hi_y).min(height as i64 - 1),
     ];
     if min[0] > max[0] || min[1] > max[1] {
-        return Setup::Empty;
+        return Err(Rejected::Empty);
     }
-    let mut var = var();
-    if front {
-        var.swap(1, 2);
-    }
-    Setup::Ready(Triangle {
+    let shape = Shape {
         edges: [
             Edge::new(p[1], p[2]),
             Edge::new(p[2], p[0]),
@@ -373,7 +453,6 @@ pub fn setup_projected<V: Copy, F: Copy>(
         z,
         inv_w,
         inv_area: 1.0 / area as f32,
-        var,
-        face: face(),
-    })
+    };
+    Ok((shape, if front { [0, 2, 1] } else { [0, 1, 2] }))
 }
