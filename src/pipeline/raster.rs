@@ -193,6 +193,22 @@ pub fn rasterize<S: Shader, A: Isa>(
     let rs = RowSteps::new(isa, tri);
     let deferred = state.defers::<S>();
     let mut kept = 0;
+    if y1 - y0 < BLOCK && x1 - x0 < 2 * BLOCK {
+        // A small triangle (most of a dense mesh's): its box spans at most 8 rows and two
+        // block columns, and is nearly always partly covered, so the rows are edge-tested
+        // directly, without classifying blocks first.
+        let mut bx = ox + ((x0 - ox) / BLOCK) * BLOCK;
+        while bx <= x1 {
+            let rect = Rect::new(bx, [x0, x1], [y0, y1]);
+            kept += if deferred {
+                block::<S, A, false, true>(shader, tri, tile, state, scratch, &rs, rect)
+            } else {
+                block::<S, A, false, false>(shader, tri, tile, state, scratch, &rs, rect)
+            };
+            bx += BLOCK;
+        }
+        return kept;
+    }
     // Blocks aligned to the tile grid.
     let mut by = oy + ((y0 - oy) / BLOCK) * BLOCK;
     while by <= y1 {
@@ -200,13 +216,7 @@ pub fn rasterize<S: Shader, A: Isa>(
         let mut bx = ox + ((x0 - ox) / BLOCK) * BLOCK;
         while bx <= x1 {
             let (px0, px1) = (bx.max(x0), (bx + BLOCK - 1).min(x1));
-            // Lanes px0 − bx ..= px1 − bx of each block row lie inside the bounding box.
-            let lanes = (0xFFu32 << (px0 - bx)) & (0xFFu32 >> (BLOCK - 1 - (px1 - bx)));
-            let rect = Rect {
-                bx,
-                rows: [py0, py1],
-                lanes: lanes as u8,
-            };
+            let rect = Rect::new(bx, [x0, x1], [py0, py1]);
             match (classify(tri, px0, py0, px1, py1), deferred) {
                 (Coverage::Outside, _) => {}
                 (Coverage::Inside, true) => {
@@ -279,6 +289,21 @@ struct Rect {
     rows: [i32; 2],
     /// Lanes (columns `bx + i`) inside the bounding box.
     lanes: u8,
+}
+
+impl Rect {
+    /// The block column from `bx` over the rows `rows`, limited to the columns `x0..=x1`.
+    #[inline(always)]
+    fn new(bx: i32, [x0, x1]: [i32; 2], rows: [i32; 2]) -> Rect {
+        let (px0, px1) = (bx.max(x0), (bx + BLOCK - 1).min(x1));
+        // Lanes px0 − bx ..= px1 − bx of each block row lie inside the bounding box.
+        let lanes = (0xFFu32 << (px0 - bx)) & (0xFFu32 >> (BLOCK - 1 - (px1 - bx)));
+        Rect {
+            bx,
+            rows,
+            lanes: lanes as u8,
+        }
+    }
 }
 
 /// Largest |∂E/∂x| per pixel for which a block row's edge values fit the i32 fast path:
