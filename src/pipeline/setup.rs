@@ -172,27 +172,30 @@ impl Shape {
     /// varyings: the front end fetches them only for what it keeps.
     #[inline(always)]
     pub fn sample(&self) -> Option<Result<Sample, ()>> {
-        if self.max[0] - self.min[0] > 1 || self.max[1] - self.min[1] > 1 {
+        let (dx, dy) = (self.max[0] - self.min[0], self.max[1] - self.min[1]);
+        if dx > 1 || dy > 1 {
             return None;
         }
-        let covered = |x: i32, y: i32| {
-            let (sx, sy) = (x as i64 * ONE + HALF, y as i64 * ONE + HALF);
-            self.edges.iter().all(|e| e.eval(sx, sy) >= e.bias())
-        };
-        let mut hit = None;
-        for y in self.min[1]..=self.max[1] {
-            for x in self.min[0]..=self.max[0] {
-                if covered(x, y) {
-                    if hit.is_some() {
-                        return None;
-                    }
-                    hit = Some([x, y]);
-                }
-            }
+        // Coverage of the (up to) 2×2 samples at once, branch-free: bit dx + 2·dy for the
+        // sample (min + (dx, dy)); a sample is covered when E_k − bias_k ≥ 0 for each edge, and
+        // E steps by a·ONE across and b·ONE down exactly.
+        let [x0, y0] = self.min;
+        let mut bits: u32 = [[0b0001, 0b0011], [0b0101, 0b1111]][dy as usize][dx as usize];
+        for e in &self.edges {
+            let e0 = e.eval(x0 as i64 * ONE + HALF, y0 as i64 * ONE + HALF) - e.bias();
+            let (ax, by) = (e.a as i64 * ONE, e.b as i64 * ONE);
+            bits &= (e0 >= 0) as u32
+                | ((e0 + ax >= 0) as u32) << 1
+                | ((e0 + by >= 0) as u32) << 2
+                | ((e0 + ax + by >= 0) as u32) << 3;
         }
-        let Some([x, y]) = hit else {
-            return Some(Err(()));
-        };
+        match bits.count_ones() {
+            0 => return Some(Err(())),
+            1 => {}
+            _ => return None,
+        }
+        let at = bits.trailing_zeros() as i32;
+        let (x, y) = (x0 + (at & 1), y0 + (at >> 1));
         let sy = y as i64 * ONE + HALF;
         // The row's first sample and this pixel's lane in it (rasterizer: RowSteps, block).
         let (bx, lane) = (x & !7, (x & 7) as f32);
