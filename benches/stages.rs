@@ -35,7 +35,9 @@ fn stages(c: &mut Criterion) {
     let mut g = c.benchmark_group("bunny_1080p_phong_1_thread");
     g.sample_size(20);
 
+    // Filled once here too, so that a filtered run (`-- raster`) has the later stages' input.
     let mut verts = vertex::Vertices::default();
+    pool.install(|| vertex::run(&shader, 0..n, w, h, &mut verts));
     g.bench_function("vertex", |b| {
         b.iter(|| pool.install(|| vertex::run(&shader, 0..n, w, h, &mut verts)))
     });
