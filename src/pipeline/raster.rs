@@ -193,10 +193,11 @@ pub fn rasterize<S: Shader, A: Isa>(
     let rs = RowSteps::new(isa, tri);
     let deferred = state.defers::<S>();
     let mut kept = 0;
-    if y1 - y0 < BLOCK && x1 - x0 < 2 * BLOCK {
-        // A small triangle (most of a dense mesh's): its box spans at most 8 rows and two
-        // block columns, and is nearly always partly covered, so the rows are edge-tested
-        // directly, without classifying blocks first.
+    if y1 - y0 < 2 * BLOCK && x1 - x0 < 3 * BLOCK {
+        // A small triangle (most of a dense mesh's): its box is at most 16 rows by 24
+        // columns and mostly partly covered, so its rows are edge-tested directly, one block
+        // column at a time, without classifying 8×8 blocks first (measured on the bunny's
+        // raster stage: boxes up to 8×16 gain ~7 %, 16×24 a few % more, larger no more).
         let mut bx = ox + ((x0 - ox) / BLOCK) * BLOCK;
         while bx <= x1 {
             let rect = Rect::new(bx, [x0, x1], [y0, y1]);
