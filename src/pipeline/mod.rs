@@ -260,10 +260,9 @@ pub fn draw_with<S: Shader>(
     let ranges = par::map(segments, |g| {
         let seg = &indices[g * SEGMENT..((g + 1) * SEGMENT).min(indices.len())];
         let last = vertex_count as u32 - 1;
-        // Branch-free so it vectorises; indices past the end are culled later anyway.
-        let flat = seg.as_flattened();
-        let lo = flat.iter().copied().min().unwrap_or(u32::MAX);
-        let hi = flat.iter().copied().max().unwrap_or(0).min(last);
+        // Indices past the end are culled later anyway.
+        let [lo, hi] = simd::dispatch(IndexBounds(seg.as_flattened()));
+        let hi = hi.min(last);
         if lo > hi {
             0..0
         } else {
@@ -298,6 +297,37 @@ pub fn draw_with<S: Shader>(
         stats.raster_ms += ms(t2, t3);
     }
     stats
+}
+
+/// The smallest and largest of some vertex indices (`[u32::MAX, 0]` for none), compiled per
+/// instruction set: an unsigned min/max that vectorises needs SSE4.1 or AVX2, and this scan
+/// reads every index of a draw once more (on the 4.19 M-triangle sphere it took 11.5 ms of a
+/// ~100 ms frame as scalar code).
+struct IndexBounds<'a>(&'a [u32]);
+
+impl simd::Kernel for IndexBounds<'_> {
+    type Output = [u32; 2];
+
+    #[inline(always)]
+    fn run<A: simd::Isa>(self, _: A) -> [u32; 2] {
+        // Sixteen independent lanes, so the loop becomes vector min/max without reassociation.
+        let (mut lo, mut hi) = ([u32::MAX; 16], [0u32; 16]);
+        let mut runs = self.0.chunks_exact(16);
+        for run in &mut runs {
+            for k in 0..16 {
+                lo[k] = lo[k].min(run[k]);
+                hi[k] = hi[k].max(run[k]);
+            }
+        }
+        for (k, &i) in runs.remainder().iter().enumerate() {
+            lo[k] = lo[k].min(i);
+            hi[k] = hi[k].max(i);
+        }
+        [
+            lo.iter().copied().fold(u32::MAX, u32::min),
+            hi.iter().copied().fold(0, u32::max),
+        ]
+    }
 }
 
 /// Where the front end sets triangles up for.
@@ -515,5 +545,35 @@ fn front_end<S: Shader>(
             }
         }
         ch.culled += !kept as u64;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::simd::Kernel;
+
+    /// The scan equals the iterators' min and max, for lengths around the 16-lane runs and on
+    /// every instruction set.
+    #[test]
+    fn index_bounds_are_min_and_max() {
+        let mut x = 0x1234_5678u32;
+        let data: Vec<u32> = (0..1000)
+            .map(|_| {
+                x ^= x << 13;
+                x ^= x >> 17;
+                x ^= x << 5;
+                x
+            })
+            .collect();
+        for n in [0, 1, 15, 16, 17, 33, 999, 1000] {
+            let s = &data[..n];
+            let want = [
+                s.iter().copied().min().unwrap_or(u32::MAX),
+                s.iter().copied().max().unwrap_or(0),
+            ];
+            assert_eq!(IndexBounds(s).run(simd::Base), want, "n = {n}");
+            assert_eq!(simd::dispatch(IndexBounds(s)), want, "n = {n}");
+        }
     }
 }
