@@ -193,32 +193,33 @@ pub fn rasterize<S: Shader, A: Isa>(
     let rs = RowSteps::new(isa, tri);
     let deferred = state.defers::<S>();
     let mut kept = 0;
-    if y1 - y0 < 2 * BLOCK && x1 - x0 < 3 * BLOCK {
-        // A small triangle (most of a dense mesh's): its box is at most 16 rows by 24
-        // columns and mostly partly covered, so its rows are edge-tested directly, one block
-        // column at a time, without classifying 8×8 blocks first (measured on the bunny's
-        // raster stage: boxes up to 8×16 gain ~7 %, 16×24 a few % more, larger no more).
-        let mut bx = ox + ((x0 - ox) / BLOCK) * BLOCK;
-        while bx <= x1 {
-            let rect = Rect::new(bx, [x0, x1], [y0, y1]);
-            kept += if deferred {
-                block::<S, A, false, true>(shader, tri, tile, state, scratch, &rs, rect)
-            } else {
-                block::<S, A, false, false>(shader, tri, tile, state, scratch, &rs, rect)
-            };
-            bx += BLOCK;
-        }
-        return kept;
-    }
+    // A small triangle (most of a dense mesh's): its box is at most 16 rows by 24 columns and
+    // mostly partly covered, so its rows are edge-tested directly, the whole box as one row of
+    // blocks, without classifying 8×8 blocks first (measured on the bunny's raster stage:
+    // boxes up to 8×16 gain ~7 %, 16×24 a few % more, larger no more).
+    let small = y1 - y0 < 2 * BLOCK && x1 - x0 < 3 * BLOCK;
     // Blocks aligned to the tile grid.
-    let mut by = oy + ((y0 - oy) / BLOCK) * BLOCK;
+    let mut by = if small {
+        y0
+    } else {
+        oy + ((y0 - oy) / BLOCK) * BLOCK
+    };
     while by <= y1 {
-        let (py0, py1) = (by.max(y0), (by + BLOCK - 1).min(y1));
+        let (py0, py1) = if small {
+            (y0, y1)
+        } else {
+            (by.max(y0), (by + BLOCK - 1).min(y1))
+        };
         let mut bx = ox + ((x0 - ox) / BLOCK) * BLOCK;
         while bx <= x1 {
             let (px0, px1) = (bx.max(x0), (bx + BLOCK - 1).min(x1));
             let rect = Rect::new(bx, [x0, x1], [py0, py1]);
-            match (classify(tri, px0, py0, px1, py1), deferred) {
+            let coverage = if small {
+                Coverage::Partial
+            } else {
+                classify(tri, px0, py0, px1, py1)
+            };
+            match (coverage, deferred) {
                 (Coverage::Outside, _) => {}
                 (Coverage::Inside, true) => {
                     kept += block::<S, A, true, true>(shader, tri, tile, state, scratch, &rs, rect)
@@ -236,7 +237,7 @@ pub fn rasterize<S: Shader, A: Isa>(
             }
             bx += BLOCK;
         }
-        by += BLOCK;
+        by = py1 + 1;
     }
     kept
 }
