@@ -58,6 +58,18 @@ pub fn to_screen_lanes<A: Isa>(
     height: u32,
 ) -> [ScreenVertex; LANES] {
     let c: [A::F; 4] = std::array::from_fn(|k| isa.load(std::array::from_fn(|i| pos[i][k])));
+    to_screen_soa(isa, c, width, height)
+}
+
+/// [`to_screen_lanes`] for positions already component by component (x, y, z, w lanes), as
+/// [`Shader::vertices`] returns them.
+#[inline(always)]
+pub fn to_screen_soa<A: Isa>(
+    isa: A,
+    c: [A::F; 4],
+    width: u32,
+    height: u32,
+) -> [ScreenVertex; LANES] {
     let [x, y, z, w] = c;
     // Outcode bit i as the float 2^i (exact), summed over the planes.
     let s = |v: f32| isa.splat(v);
@@ -184,35 +196,22 @@ impl<S: Shader> crate::simd::Kernel for Groups<'_, S> {
 
     #[inline(always)]
     fn run<A: Isa>(self, isa: A) {
-        let size = self.size;
+        let [w, h] = self.size;
         match self.out {
             [a, b] => {
-                let [va, vb] = self.shader.vertices_pair(isa, self.indices);
-                store(isa, va, a, size);
-                store(isa, vb, b, size);
+                let [ca, cb] =
+                    self.shader
+                        .vertices_pair(isa, self.indices, [&mut a.var, &mut b.var]);
+                a.screen = to_screen_soa(isa, ca, w, h);
+                b.screen = to_screen_soa(isa, cb, w, h);
             }
-            [a] => store(isa, self.shader.vertices(isa, self.indices[0]), a, size),
+            [a] => {
+                let c = self.shader.vertices(isa, self.indices[0], &mut a.var);
+                a.screen = to_screen_soa(isa, c, w, h);
+            }
             _ => {}
         }
     }
-}
-
-/// Puts a group's shaded vertices into `out`, projecting them. A function, not a closure:
-/// it must inline into the instruction-set clone (a closure may stay out of line, and then its
-/// vector intrinsics become calls).
-#[inline(always)]
-fn store<A: Isa, V>(
-    isa: A,
-    v: [(Vec4, V); LANES],
-    out: &mut VertexGroup<V>,
-    [width, height]: [u32; 2],
-) {
-    let mut pos = [Vec4::ZERO; LANES];
-    for (k, (p, var)) in v.into_iter().enumerate() {
-        pos[k] = p;
-        out.var[k] = var;
-    }
-    out.screen = to_screen_lanes(isa, &pos, width, height);
 }
 
 #[cfg(test)]

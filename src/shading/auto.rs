@@ -257,7 +257,7 @@ fn vertex_colours(s: &SurfaceInputs<'_>, plan: Option<&BatchPlan>) -> Vec<Vec3> 
         crate::simd::dispatch(VertexColours {
             s,
             plan,
-            idx: std::array::from_fn(|k| (g * LANES + k).min(n - 1)),
+            idx: std::array::from_fn(|k| (g * LANES + k).min(n - 1) as u32),
         })
     });
     groups.into_iter().flatten().take(n).collect()
@@ -267,14 +267,17 @@ fn vertex_colours(s: &SurfaceInputs<'_>, plan: Option<&BatchPlan>) -> Vec<Vec3> 
 struct VertexColours<'a, 'b> {
     s: &'a SurfaceInputs<'b>,
     plan: Option<&'a BatchPlan>,
-    idx: [usize; LANES],
+    idx: [u32; LANES],
 }
 
 impl crate::simd::Kernel for VertexColours<'_, '_> {
     type Output = [Vec3; LANES];
     #[inline(always)]
     fn run<A: crate::simd::Isa>(self, isa: A) -> [Vec3; LANES] {
-        let [colours] = self.s.illuminate_vertices(isa, self.plan, [self.idx]);
+        let mut colours = [Vec3::ZERO; LANES];
+        let pn = [self.s.load_lanes(self.idx)];
+        self.s
+            .illuminate_vertices(isa, self.plan, &pn, [&mut colours]);
         colours
     }
 }

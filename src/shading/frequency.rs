@@ -111,40 +111,61 @@ impl SurfaceInputs<'_> {
         plan.shade_runs(isa, self.material, self.lighting, self.camera, runs)
     }
 
-    /// The colours of the vertices `idx` (Gouraud's per-vertex evaluation), `G` groups of
-    /// [`LANES`] at once with the vectors of `isa`, the groups' runs side by side.
+    /// Positions and normals of the vertices `idx`, component by component (`p[c][i]`:
+    /// component `c` of lane `i`).
+    #[inline(always)]
+    pub(crate) fn load_lanes(&self, idx: [u32; LANES]) -> [[[f32; LANES]; 3]; 2] {
+        let (mut p, mut n) = ([[0.0; LANES]; 3], [[0.0; LANES]; 3]);
+        for (k, &i) in idx.iter().enumerate() {
+            let (pi, ni) = (self.positions[i as usize], self.normals[i as usize]);
+            for c in 0..3 {
+                p[c][k] = pi[c];
+                n[c][k] = ni[c];
+            }
+        }
+        [p, n]
+    }
+
+    /// [`Self::clip`] for [`LANES`] positions given component by component, with the
+    /// vectors of `isa`: the same operations in glam's order for `view_proj * p.extend(1)`
+    /// (`((x·c0 + y·c1) + z·c2) + c3` per row, no fused multiply–add), so the same bits.
+    #[inline(always)]
+    pub(crate) fn clip_lanes<A: Isa>(&self, isa: A, p: &[[f32; LANES]; 3]) -> [A::F; 4] {
+        // Plain loops, no closures: a closure may stay out of line, outside the clone.
+        let m = self.view_proj.to_cols_array_2d();
+        let [x, y, z] = [isa.load(p[0]), isa.load(p[1]), isa.load(p[2])];
+        let mut out = [x; 4];
+        for (r, o) in out.iter_mut().enumerate() {
+            *o = ((x * isa.splat(m[0][r]) + y * isa.splat(m[1][r])) + z * isa.splat(m[2][r]))
+                + isa.splat(m[3][r]);
+        }
+        out
+    }
+
+    /// The colours of vertices given by their positions and normals (component by
+    /// component; Gouraud's per-vertex evaluation), `G` groups of [`LANES`] at once with the
+    /// vectors of `isa`, the groups' runs side by side.
     #[inline(always)]
     pub(crate) fn illuminate_vertices<A: Isa, const G: usize>(
         &self,
         isa: A,
         plan: Option<&BatchPlan>,
-        idx: [[usize; LANES]; G],
-    ) -> [[Vec3; LANES]; G] {
-        // Plain loops: `array::from_fn`/`map` may stay out of line (see `batch::each`).
-        let (mut p, mut n) = ([[[0.0; LANES]; 3]; G], [[[0.0; LANES]; 3]; G]);
-        for g in 0..G {
-            for (k, &i) in idx[g].iter().enumerate() {
-                for c in 0..3 {
-                    p[g][c][k] = self.positions[i][c];
-                    n[g][c][k] = self.normals[i][c];
-                }
-            }
-        }
+        pn: &[[[[f32; LANES]; 3]; 2]; G],
+        colours: [&mut [Vec3; LANES]; G],
+    ) {
         let mut out = [[[0.0; LANES]; 3]; G];
         let mut g = 0;
         let runs = out.each_mut().map(|o| {
-            let run = BatchRun::new(&p[g], &n[g], 0xFF, o);
+            let run = BatchRun::new(&pn[g][0], &pn[g][1], 0xFF, o);
             g += 1;
             run
         });
         self.illuminate_runs(isa, plan, runs);
-        let mut colours = [[Vec3::ZERO; LANES]; G];
-        for (c, o) in colours.iter_mut().zip(&out) {
+        for (c, o) in colours.into_iter().zip(&out) {
             for (i, v) in c.iter_mut().enumerate() {
                 *v = Vec3::new(o[0][i], o[1][i], o[2][i]);
             }
         }
-        colours
     }
 }
 
@@ -170,19 +191,20 @@ impl<'a> GouraudShader<'a> {
         &self,
         isa: A,
         idx: [[u32; LANES]; G],
-    ) -> [[(Vec4, Vec3); LANES]; G] {
-        let colours = self.inputs.illuminate_vertices(
-            isa,
-            self.plan.as_ref(),
-            idx.map(|g| g.map(|i| i as usize)),
-        );
-        let mut out = [[(Vec4::ZERO, Vec3::ZERO); LANES]; G];
-        for (g, group) in out.iter_mut().enumerate() {
-            for (k, v) in group.iter_mut().enumerate() {
-                *v = (self.inputs.clip(idx[g][k]), colours[g][k]);
-            }
+        var: [&mut [Vec3; LANES]; G],
+    ) -> [[A::F; 4]; G] {
+        // Plain loops: `array::from_fn`/`map` may stay out of line (see `batch::each`).
+        let mut pn = [[[[0.0; LANES]; 3]; 2]; G];
+        for g in 0..G {
+            pn[g] = self.inputs.load_lanes(idx[g]);
         }
-        out
+        self.inputs
+            .illuminate_vertices(isa, self.plan.as_ref(), &pn, var);
+        let mut clip = [[isa.splat(0.0); 4]; G];
+        for g in 0..G {
+            clip[g] = self.inputs.clip_lanes(isa, &pn[g][0]);
+        }
+        clip
     }
 }
 /// Illumination once per fragment; [`LANES`] fragments at a time through a
@@ -262,14 +284,19 @@ impl Shader for GouraudShader<'_> {
     }
 
     #[inline(always)]
-    fn vertices<A: Isa>(&self, isa: A, idx: [u32; LANES]) -> [(Vec4, Vec3); LANES] {
-        let [v] = self.vertex_groups(isa, [idx]);
-        v
+    fn vertices<A: Isa>(&self, isa: A, idx: [u32; LANES], var: &mut [Vec3; LANES]) -> [A::F; 4] {
+        let [c] = self.vertex_groups(isa, [idx], [var]);
+        c
     }
 
     #[inline(always)]
-    fn vertices_pair<A: Isa>(&self, isa: A, idx: [[u32; LANES]; 2]) -> [[(Vec4, Vec3); LANES]; 2] {
-        self.vertex_groups(isa, idx)
+    fn vertices_pair<A: Isa>(
+        &self,
+        isa: A,
+        idx: [[u32; LANES]; 2],
+        var: [&mut [Vec3; LANES]; 2],
+    ) -> [[A::F; 4]; 2] {
+        self.vertex_groups(isa, idx, var)
     }
 
     #[inline(always)]
@@ -302,6 +329,23 @@ impl Shader for PhongShader<'_> {
         let p = self.inputs.positions[i as usize];
         let n = self.inputs.normals[i as usize];
         (self.inputs.clip(i), (p, n))
+    }
+
+    #[inline(always)]
+    fn vertices<A: Isa>(
+        &self,
+        isa: A,
+        idx: [u32; LANES],
+        var: &mut [(Vec3, Vec3); LANES],
+    ) -> [A::F; 4] {
+        for (v, &i) in var.iter_mut().zip(&idx) {
+            *v = (
+                self.inputs.positions[i as usize],
+                self.inputs.normals[i as usize],
+            );
+        }
+        let [p, _] = self.inputs.load_lanes(idx);
+        self.inputs.clip_lanes(isa, &p)
     }
 
     #[inline(always)]
@@ -356,23 +400,93 @@ fn position_normal<'a>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::simd::{Base, Kernel};
+    use crate::simd::{Base, Float, Kernel};
 
     /// Both groups of `vertices_pair` and the two `vertices` calls, as bit patterns.
     struct PairVsAlone<'a>(&'a GouraudShader<'a>, [[u32; LANES]; 2]);
     impl Kernel for PairVsAlone<'_> {
         type Output = [Vec<u32>; 2];
         fn run<A: Isa>(self, isa: A) -> [Vec<u32>; 2] {
-            let bits = |v: &[(Vec4, Vec3)]| -> Vec<u32> {
-                v.iter()
-                    .flat_map(|(p, c)| p.to_array().into_iter().chain(c.to_array()))
-                    .map(f32::to_bits)
-                    .collect()
+            let bits = |clip: [[A::F; 4]; 2], var: [[Vec3; LANES]; 2]| -> Vec<u32> {
+                let lanes = clip.into_iter().flatten().flat_map(|c| c.to_array());
+                let colours = var.iter().flatten().flat_map(|c| c.to_array());
+                lanes.chain(colours).map(f32::to_bits).collect()
             };
             let [a, b] = self.1;
-            let pair = self.0.vertices_pair(isa, [a, b]);
-            let alone = [self.0.vertices(isa, a), self.0.vertices(isa, b)];
-            [bits(pair.as_flattened()), bits(alone.as_flattened())]
+            let mut pair = [[Vec3::ZERO; LANES]; 2];
+            let [pa, pb] = pair.each_mut();
+            let pair_clip = self.0.vertices_pair(isa, [a, b], [pa, pb]);
+            let mut alone = [[Vec3::ZERO; LANES]; 2];
+            let [aa, ab] = alone.each_mut();
+            let alone_clip = [self.0.vertices(isa, a, aa), self.0.vertices(isa, b, ab)];
+            [bits(pair_clip, pair), bits(alone_clip, alone)]
+        }
+    }
+
+    /// The vectorised clip-space transform gives `clip`'s bits (glam's order of operations),
+    /// for the showcase's vertices and awkward positions, on every instruction set.
+    struct ClipVsScalar<'a>(&'a SurfaceInputs<'a>, [[f32; LANES]; 3]);
+    impl Kernel for ClipVsScalar<'_> {
+        type Output = Vec<u32>;
+        fn run<A: Isa>(self, isa: A) -> Vec<u32> {
+            let c = self.0.clip_lanes(isa, &self.1).map(|c| c.to_array());
+            (0..LANES)
+                .flat_map(|k| (0..4).map(move |j| c[j][k].to_bits()))
+                .collect()
+        }
+    }
+
+    #[test]
+    fn clip_lanes_equals_glam() {
+        let scene = crate::Scene::showcase();
+        let object = &scene.objects[0];
+        let inputs = SurfaceInputs {
+            positions: &object.mesh.positions,
+            normals: &object.mesh.normals,
+            material: &object.material,
+            lighting: &scene.lighting,
+            camera: &scene.camera,
+            // An oblique camera: every matrix entry non-zero, so each row sums three products.
+            view_proj: Mat4::from_cols_array(&[
+                1.31, -0.27, 0.43, 0.41, 0.19, 1.77, -0.61, -0.32, -0.73, 0.29, -1.03, -0.87, 0.37,
+                -0.11, 2.83, 3.1,
+            ]),
+        };
+        let mut pts: Vec<Vec3> = object.mesh.positions.iter().take(64).copied().collect();
+        pts.extend([
+            Vec3::new(1e30, -1e-30, 0.0),
+            Vec3::new(f32::NAN, 1.0, 2.0),
+            Vec3::new(f32::INFINITY, 0.0, -3.0),
+            Vec3::new(-0.0, 1e-38, 7.5),
+            Vec3::new(123.456, -654.321, 0.1),
+            Vec3::new(0.3, 0.7, -1e7),
+            Vec3::new(3.0e38, 3.0e38, 3.0e38),
+            Vec3::new(-2.5, 0.0, 1.0),
+        ]);
+        for group in pts.chunks_exact(LANES) {
+            let p = std::array::from_fn(|c| std::array::from_fn(|k| group[k][c]));
+            let want: Vec<u32> = group
+                .iter()
+                .flat_map(|q| (inputs.view_proj * q.extend(1.0)).to_array())
+                .map(f32::to_bits)
+                .collect();
+            let nan = |b: &u32| f32::from_bits(*b).is_nan();
+            let same = |got: Vec<u32>| {
+                got.len() == want.len()
+                    && got
+                        .iter()
+                        .zip(&want)
+                        .all(|(g, w)| g == w || nan(g) && nan(w))
+            };
+            assert!(
+                same(ClipVsScalar(&inputs, p).run(Base)),
+                "baseline {group:?}"
+            );
+            #[cfg(target_arch = "x86_64")]
+            if crate::simd::avx2::detected() {
+                let got = crate::simd::avx2::run(ClipVsScalar(&inputs, p));
+                assert!(same(got), "AVX2 {group:?}");
+            }
         }
     }
 

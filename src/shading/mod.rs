@@ -61,11 +61,32 @@ pub trait Shader: Sync {
     fn vertex(&self, index: u32) -> (Vec4, Self::Varyings);
 
     /// [`Shader::vertex`] for [`LANES`] vertices at once (indices may repeat at the end of
-    /// the mesh); the vertex stage calls this. Its default calls `vertex` lane by lane. `isa`
-    /// is the instruction set the vertex stage runs on, as for [`Shader::fragments`].
+    /// the mesh); the vertex stage calls this. Writes lane `i`'s varyings to `var[i]` and
+    /// returns the clip-space positions component by component (x, y, z, w lanes), in the
+    /// vectors of `isa` — the instruction set the vertex stage runs on, as for
+    /// [`Shader::fragments`] — so a vectorised shader hands them on without transposing. Its
+    /// default calls `vertex` lane by lane.
     #[inline(always)]
-    fn vertices<A: Isa>(&self, _isa: A, indices: [u32; LANES]) -> [(Vec4, Self::Varyings); LANES] {
-        indices.map(|i| self.vertex(i))
+    fn vertices<A: Isa>(
+        &self,
+        isa: A,
+        indices: [u32; LANES],
+        var: &mut [Self::Varyings; LANES],
+    ) -> [A::F; 4] {
+        let mut c = [[0.0; LANES]; 4];
+        for (k, &i) in indices.iter().enumerate() {
+            let (pos, v) = self.vertex(i);
+            var[k] = v;
+            for (j, comp) in c.iter_mut().enumerate() {
+                comp[k] = pos[j];
+            }
+        }
+        [
+            isa.load(c[0]),
+            isa.load(c[1]),
+            isa.load(c[2]),
+            isa.load(c[3]),
+        ]
     }
     /// [`Shader::vertices`] for two groups (the vertex stage runs them in pairs). Its default
     /// makes the two calls; a shader with long dependency chains overrides it to interleave
@@ -75,8 +96,9 @@ pub trait Shader: Sync {
         &self,
         isa: A,
         [a, b]: [[u32; LANES]; 2],
-    ) -> [[(Vec4, Self::Varyings); LANES]; 2] {
-        [self.vertices(isa, a), self.vertices(isa, b)]
+        [va, vb]: [&mut [Self::Varyings; LANES]; 2],
+    ) -> [[A::F; 4]; 2] {
+        [self.vertices(isa, a, va), self.vertices(isa, b, vb)]
     }
     /// The per-face value of the triangle with these vertex indices.
     fn face(&self, indices: [u32; 3]) -> Self::Face;
