@@ -8,7 +8,9 @@ use serde::Serialize;
 use crate::brdf::{Material, ModelKind};
 use crate::error::Result;
 use crate::output::Image;
-use crate::pipeline::{draw_with, DrawBuffers, DrawStats, Framebuffer, Instant, RasterState};
+use crate::pipeline::{
+    draw_ranged, DrawBuffers, DrawStats, Framebuffer, IndexRanges, Instant, RasterState,
+};
 use crate::scene::{Mesh, Scene};
 use crate::shading::{
     prefers_fragments, AutoShader, FlatShader, Frequency, GouraudShader, PhongShader, SurfaceInputs,
@@ -62,6 +64,8 @@ pub struct Renderer<'s> {
     materials: Vec<Material>,
     fb: Framebuffer,
     buffers: DrawBuffers,
+    /// Each world mesh's segment vertex ranges, computed once ([`IndexRanges`]).
+    ranges: Vec<IndexRanges>,
     view_proj: Mat4,
     max_error: f32,
 }
@@ -74,7 +78,7 @@ impl<'s> Renderer<'s> {
         let fb = Framebuffer::new(opts.width, opts.height)?;
         let aspect = opts.width as f32 / opts.height as f32;
         let view_proj = scene.camera.projection(aspect) * scene.camera.view();
-        let world = scene
+        let world: Vec<Arc<Mesh>> = scene
             .objects
             .iter()
             .map(|o| {
@@ -98,8 +102,13 @@ impl<'s> Renderer<'s> {
                 None => o.material.clone(),
             })
             .collect();
+        let ranges = world
+            .iter()
+            .map(|m| IndexRanges::new(m.positions.len(), &m.indices))
+            .collect();
         Ok(Renderer {
             scene,
+            ranges,
             world,
             frequencies,
             materials,
@@ -141,11 +150,12 @@ impl<'s> Renderer<'s> {
             clear_ms: (t1 - t0).as_secs_f64() * 1e3,
             ..Default::default()
         };
-        for ((material, mesh), &freq) in self
+        for (((material, mesh), &freq), ranges) in self
             .materials
             .iter()
             .zip(&self.world)
             .zip(&self.frequencies)
+            .zip(&self.ranges)
         {
             let inputs = SurfaceInputs {
                 positions: &mesh.positions,
@@ -155,29 +165,28 @@ impl<'s> Renderer<'s> {
                 camera: &self.scene.camera,
                 view_proj: self.view_proj,
             };
-            let n = mesh.positions.len();
             let s = match freq {
-                Frequency::Flat => draw_with(
+                Frequency::Flat => draw_ranged(
                     &mut self.buffers,
                     &mut self.fb,
                     &FlatShader(inputs),
-                    n,
+                    ranges,
                     &mesh.indices,
                     &state,
                 ),
-                Frequency::Gouraud => draw_with(
+                Frequency::Gouraud => draw_ranged(
                     &mut self.buffers,
                     &mut self.fb,
                     &GouraudShader::new(inputs),
-                    n,
+                    ranges,
                     &mesh.indices,
                     &state,
                 ),
-                Frequency::Phong => draw_with(
+                Frequency::Phong => draw_ranged(
                     &mut self.buffers,
                     &mut self.fb,
                     &PhongShader::new(inputs),
-                    n,
+                    ranges,
                     &mesh.indices,
                     &state,
                 ),
@@ -192,21 +201,21 @@ impl<'s> Renderer<'s> {
                     if phong.is_batched()
                         || prefers_fragments(&mesh.positions, tris, self.view_proj, w, h)
                     {
-                        draw_with(
+                        draw_ranged(
                             &mut self.buffers,
                             &mut self.fb,
                             &phong,
-                            n,
+                            ranges,
                             &mesh.indices,
                             &state,
                         )
                     } else {
                         let shader = AutoShader::new(inputs, self.max_error, w, h);
-                        draw_with(
+                        draw_ranged(
                             &mut self.buffers,
                             &mut self.fb,
                             &shader,
-                            n,
+                            ranges,
                             &mesh.indices,
                             &state,
                         )

@@ -668,3 +668,56 @@ fn one_sample_triangles_equal_their_rasterized_fragment() {
     }
     assert!(seen.iter().all(|&k| k > 500), "{seen:?}");
 }
+
+/// Vertex ranges computed once and passed with every draw (`draw_ranged`, as the renderer
+/// does) give `draw`'s pixels; ranges made for another number of triangles are recomputed;
+/// ranges of other indices of the same length lose triangles (counted as culled) and never
+/// add a fragment.
+#[test]
+fn precomputed_index_ranges_give_the_draws_pixels() {
+    use illume::pipeline::{draw_ranged, DrawBuffers, IndexRanges};
+    let (w, h) = (256, 256);
+    let mut rng = Lcg(11);
+    // More than one segment of triangles, no shared vertices.
+    let tris: Vec<[[f64; 2]; 3]> = (0..70_000)
+        .map(|_| {
+            let (x, y) = (rng.coord(0.0, 250.0), rng.coord(0.0, 250.0));
+            [[x, y], [x + 2.5, y + 0.5], [x + 0.75, y + 3.0]]
+        })
+        .collect();
+    let clip: Vec<Vec4> = tris
+        .iter()
+        .flatten()
+        .map(|&p| common::to_clip(p, w, h))
+        .collect();
+    let idx: Vec<[u32; 3]> = (0..tris.len() as u32)
+        .map(|i| [3 * i, 3 * i + 1, 3 * i + 2])
+        .collect();
+    let shader = Flat {
+        clip: &clip,
+        value: Vec3::ONE,
+    };
+    let run = |ranges: &IndexRanges| {
+        let mut fb = Framebuffer::new(w, h).unwrap();
+        let mut buffers = DrawBuffers::new();
+        let stats = draw_ranged(&mut buffers, &mut fb, &shader, ranges, &idx, &COUNT);
+        let px: Vec<u32> = (0..h)
+            .flat_map(|y| (0..w).map(move |x| (x, y)))
+            .map(|(x, y)| fb.pixel(x, y).x as u32)
+            .collect();
+        (px, stats.culled)
+    };
+    let want = counts(&tris, w, h, CullMode::None);
+    assert!(want.iter().filter(|&&c| c > 0).count() > 40_000);
+    let (fresh, culled) = run(&IndexRanges::new(clip.len(), &idx));
+    assert!(
+        fresh == want && culled == 0,
+        "cached ranges changed the draw"
+    );
+    let (other, _) = run(&IndexRanges::new(clip.len(), &idx[..1000]));
+    assert!(other == want, "ranges for another triangle count were used");
+    let reversed: Vec<[u32; 3]> = idx.iter().rev().copied().collect();
+    let (stale, culled) = run(&IndexRanges::new(clip.len(), &reversed));
+    assert!(culled > 0, "stale ranges cover every vertex here");
+    assert!(stale.iter().zip(&want).all(|(s, w)| s <= w));
+}

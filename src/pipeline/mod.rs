@@ -240,6 +240,78 @@ pub fn draw_with<S: Shader>(
     indices: &[[u32; 3]],
     state: &RasterState,
 ) -> DrawStats {
+    let t0 = Instant::now();
+    let ranges = IndexRanges::new(vertex_count, indices);
+    let scan_ms = (Instant::now() - t0).as_secs_f64() * 1e3;
+    let mut stats = draw_ranged(buffers, fb, shader, &ranges, indices, state);
+    stats.vertex_ms += scan_ms;
+    stats
+}
+
+/// Which vertices each segment of a draw uses: per segment of the index list, the range
+/// from its smallest to its largest index — what `glDrawRangeElements` is told, and what
+/// Mesa caches per index buffer. A mesh drawn frame after frame computes it once
+/// ([`IndexRanges::new`]) and passes it to [`draw_ranged`], which spares every frame a pass
+/// over all the indices (on the 4.19 M-triangle sphere 6 ms of a ~95 ms frame).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct IndexRanges {
+    /// The vertex range of each segment (empty when no index is below `vertex_count`).
+    ranges: Vec<std::ops::Range<usize>>,
+    /// The ranges overlap so much that shading every vertex once is cheaper.
+    whole: bool,
+    /// The draw these ranges are for: its vertex and triangle counts.
+    vertex_count: usize,
+    triangles: usize,
+}
+
+impl IndexRanges {
+    /// The ranges of `indices` over `vertex_count` vertices (indices past the end are culled
+    /// by the draw anyway); the segments are scanned in parallel.
+    pub fn new(vertex_count: usize, indices: &[[u32; 3]]) -> Self {
+        if vertex_count == 0 {
+            return IndexRanges {
+                ranges: Vec::new(),
+                whole: false,
+                vertex_count,
+                triangles: indices.len(),
+            };
+        }
+        let last = (vertex_count - 1).min(u32::MAX as usize) as u32;
+        let ranges = par::map(indices.len().div_ceil(SEGMENT), |g| {
+            let seg = &indices[g * SEGMENT..((g + 1) * SEGMENT).min(indices.len())];
+            let [lo, hi] = simd::dispatch(IndexBounds(seg.as_flattened()));
+            let hi = hi.min(last);
+            if lo > hi {
+                0..0
+            } else {
+                lo as usize..hi as usize + 1
+            }
+        });
+        // Index ranges that overlap a lot (a mesh without index locality): shade every
+        // vertex once for all segments instead.
+        let span: usize = ranges.iter().map(|r| r.len()).sum();
+        IndexRanges {
+            ranges,
+            whole: span > vertex_count + vertex_count / 2,
+            vertex_count,
+            triangles: indices.len(),
+        }
+    }
+}
+
+/// [`draw_with`] with the vertex ranges of `indices` computed beforehand
+/// ([`IndexRanges::new`]), over the vertex count they were made for. Ranges made for a
+/// different number of triangles are recomputed; ranges of other indices of the same length
+/// count the triangles whose vertices fall outside them as culled, nothing worse.
+pub fn draw_ranged<S: Shader>(
+    buffers: &mut DrawBuffers,
+    fb: &mut Framebuffer,
+    shader: &S,
+    ranges: &IndexRanges,
+    indices: &[[u32; 3]],
+    state: &RasterState,
+) -> DrawStats {
+    let vertex_count = ranges.vertex_count;
     let mut stats = DrawStats {
         triangles_in: indices.len() as u64,
         ..Default::default()
@@ -248,6 +320,10 @@ pub fn draw_with<S: Shader>(
         stats.culled = indices.len() as u64;
         return stats;
     }
+    if ranges.triangles != indices.len() {
+        let fresh = IndexRanges::new(vertex_count, indices);
+        return draw_ranged(buffers, fb, shader, &fresh, indices, state);
+    }
     let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
     let Stages { verts, front } = buffers.stages::<S::Varyings, S::Face>();
     let (width, height) = (fb.width(), fb.height());
@@ -255,33 +331,17 @@ pub fn draw_with<S: Shader>(
     // index range, set-up triangles, bins — so a draw's working memory stays bounded
     // whatever the mesh size. Segments are fixed in size, so the order every tile sees
     // (hence every pixel) is the same for any thread count.
-    let t0 = Instant::now();
-    let segments = indices.len().div_ceil(SEGMENT);
-    let ranges = par::map(segments, |g| {
-        let seg = &indices[g * SEGMENT..((g + 1) * SEGMENT).min(indices.len())];
-        let last = vertex_count as u32 - 1;
-        // Indices past the end are culled later anyway.
-        let [lo, hi] = simd::dispatch(IndexBounds(seg.as_flattened()));
-        let hi = hi.min(last);
-        if lo > hi {
-            0..0
-        } else {
-            lo as usize..hi as usize + 1
-        }
-    });
-    // Index ranges that overlap a lot (a mesh without index locality): shade every vertex
-    // once for all segments instead.
-    let span: usize = ranges.iter().map(|r| r.len()).sum();
-    let whole = span > vertex_count + vertex_count / 2;
+    let whole = ranges.whole;
     if whole {
+        let t0 = Instant::now();
         vertex::run(shader, 0..vertex_count, width, height, verts);
+        stats.vertex_ms += ms(t0, Instant::now());
     }
-    stats.vertex_ms += ms(t0, Instant::now());
-    for (g, range) in ranges.into_iter().enumerate() {
+    for (g, range) in ranges.ranges.iter().enumerate() {
         let seg = &indices[g * SEGMENT..((g + 1) * SEGMENT).min(indices.len())];
         let t0 = Instant::now();
         if !whole {
-            vertex::run(shader, range, width, height, verts);
+            vertex::run(shader, range.clone(), width, height, verts);
         }
         let t1 = Instant::now();
         let front = front_pass(shader, verts, seg, fb, state, front);
