@@ -402,6 +402,19 @@ mod tests {
     use super::*;
     use crate::simd::{Base, Float, Kernel};
 
+    /// The showcase's first object under its lights, seen through `view_proj`.
+    fn showcase_inputs(scene: &crate::Scene, view_proj: Mat4) -> SurfaceInputs<'_> {
+        let object = &scene.objects[0];
+        SurfaceInputs {
+            positions: &object.mesh.positions,
+            normals: &object.mesh.normals,
+            material: &object.material,
+            lighting: &scene.lighting,
+            camera: &scene.camera,
+            view_proj,
+        }
+    }
+
     /// Both groups of `vertices_pair` and the two `vertices` calls, as bit patterns.
     struct PairVsAlone<'a>(&'a GouraudShader<'a>, [[u32; LANES]; 2]);
     impl Kernel for PairVsAlone<'_> {
@@ -423,8 +436,7 @@ mod tests {
         }
     }
 
-    /// The vectorised clip-space transform gives `clip`'s bits (glam's order of operations),
-    /// for the showcase's vertices and awkward positions, on every instruction set.
+    /// Lanes of `clip_lanes` as bit patterns, lane by lane.
     struct ClipVsScalar<'a>(&'a SurfaceInputs<'a>, [[f32; LANES]; 3]);
     impl Kernel for ClipVsScalar<'_> {
         type Output = Vec<u32>;
@@ -436,22 +448,18 @@ mod tests {
         }
     }
 
+    /// The vectorised clip-space transform gives `clip`'s bits (glam's order of operations),
+    /// for the showcase's vertices and awkward positions, on every instruction set.
     #[test]
     fn clip_lanes_equals_glam() {
         let scene = crate::Scene::showcase();
+        // An oblique camera: every matrix entry non-zero, so each row sums three products.
+        let oblique = Mat4::from_cols_array(&[
+            1.31, -0.27, 0.43, 0.41, 0.19, 1.77, -0.61, -0.32, -0.73, 0.29, -1.03, -0.87, 0.37,
+            -0.11, 2.83, 3.1,
+        ]);
+        let inputs = showcase_inputs(&scene, oblique);
         let object = &scene.objects[0];
-        let inputs = SurfaceInputs {
-            positions: &object.mesh.positions,
-            normals: &object.mesh.normals,
-            material: &object.material,
-            lighting: &scene.lighting,
-            camera: &scene.camera,
-            // An oblique camera: every matrix entry non-zero, so each row sums three products.
-            view_proj: Mat4::from_cols_array(&[
-                1.31, -0.27, 0.43, 0.41, 0.19, 1.77, -0.61, -0.32, -0.73, 0.29, -1.03, -0.87, 0.37,
-                -0.11, 2.83, 3.1,
-            ]),
-        };
         let mut pts: Vec<Vec3> = object.mesh.positions.iter().take(64).copied().collect();
         pts.extend([
             Vec3::new(1e30, -1e-30, 0.0),
@@ -496,14 +504,10 @@ mod tests {
     fn gouraud_vertex_pair_equals_two_groups() {
         let scene = crate::Scene::showcase();
         let object = &scene.objects[0];
-        let inputs = SurfaceInputs {
-            positions: &object.mesh.positions,
-            normals: &object.mesh.normals,
-            material: &object.material,
-            lighting: &scene.lighting,
-            camera: &scene.camera,
-            view_proj: scene.camera.projection(4.0 / 3.0) * scene.camera.view(),
-        };
+        let inputs = showcase_inputs(
+            &scene,
+            scene.camera.projection(4.0 / 3.0) * scene.camera.view(),
+        );
         let shader = GouraudShader::new(inputs);
         assert!(
             shader.plan.is_some(),
