@@ -37,17 +37,22 @@ fn stages(c: &mut Criterion) {
 
     // Filled once here too, so that a filtered run (`-- raster`) has the later stages' input.
     let mut verts = vertex::Vertices::default();
-    pool.install(|| vertex::run(&shader, 0..n, w, h, &mut verts));
+    pool.install(|| vertex::run(&shader, 0..n, w, h, true, &mut verts));
     g.bench_function("vertex", |b| {
-        b.iter(|| pool.install(|| vertex::run(&shader, 0..n, w, h, &mut verts)))
+        b.iter(|| pool.install(|| vertex::run(&shader, 0..n, w, h, true, &mut verts)))
     });
     let set_up = || {
         let mut tris = Vec::new();
         for t in &mesh.indices {
             let v = t.map(|i| verts.screen(i).unwrap().proj);
-            if let Setup::Ready(tri) =
-                setup_projected(v, || t.map(|i| verts.var(i)), || (), w, h, CullMode::Back)
-            {
+            if let Setup::Ready(tri) = setup_projected(
+                v,
+                || t.map(|i| verts.var(i, &shader)),
+                || (),
+                w,
+                h,
+                CullMode::Back,
+            ) {
                 tris.push(tri);
             }
         }

@@ -721,3 +721,79 @@ fn precomputed_index_ranges_give_the_draws_pixels() {
     assert!(culled > 0, "stale ranges cover every vertex here");
     assert!(stale.iter().zip(&want).all(|(s, w)| s <= w));
 }
+
+/// Gouraud with its varyings on demand (the vertex stage computes positions, the front end
+/// lights a group of vertices when a kept triangle first needs it) gives the pixels of the
+/// same shader with every vertex lit up front, for 1 and 2 threads.
+#[test]
+fn varyings_on_demand_give_the_pixels_of_eager_varyings() {
+    use illume::pipeline::{draw, RasterState};
+    use illume::shading::{GouraudShader, SurfaceInputs, LANES};
+    use illume::simd::Isa;
+    use illume::{Material, Object, Scene};
+
+    /// `GouraudShader` with every vertex lit by the vertex stage.
+    struct Eager<'a>(GouraudShader<'a>);
+    impl Shader for Eager<'_> {
+        type Varyings = Vec3;
+        type Face = ();
+        const VARYINGS_ON_DEMAND: bool = false;
+        fn vertex(&self, i: u32) -> (Vec4, Vec3) {
+            self.0.vertex(i)
+        }
+        fn vertices<A: Isa>(&self, isa: A, i: [u32; LANES], v: &mut [Vec3; LANES]) -> [A::F; 4] {
+            self.0.vertices(isa, i, v)
+        }
+        fn face(&self, _: [u32; 3]) {}
+        fn fragment(&self, c: &Vec3, f: &()) -> Vec3 {
+            self.0.fragment(c, f)
+        }
+    }
+    const { assert!(GouraudShader::VARYINGS_ON_DEMAND) };
+    // A dense sphere: more than one segment of triangles, with index locality.
+    let mesh = illume::scene::primitives::uv_sphere(200, 400);
+    assert!(mesh.indices.len() > 1 << 17);
+    let scene = Scene::around(vec![Object::new("s", mesh, Material::default())]).unwrap();
+    let (w, h) = (640, 480);
+    let mesh = &scene.objects[0].mesh;
+    let inputs = SurfaceInputs {
+        positions: &mesh.positions,
+        normals: &mesh.normals,
+        material: &scene.objects[0].material,
+        lighting: &scene.lighting,
+        camera: &scene.camera,
+        view_proj: scene.camera.projection(w as f32 / h as f32) * scene.camera.view(),
+    };
+    let image = |shader: &(dyn Fn(&mut Framebuffer) + Sync), threads: usize| {
+        let mut fb = Framebuffer::new(w, h).unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| shader(&mut fb));
+        fb.to_rows()
+    };
+    let n = mesh.positions.len();
+    let state = RasterState::default();
+    let lazy = |fb: &mut Framebuffer| {
+        draw(fb, &GouraudShader::new(inputs), n, &mesh.indices, &state);
+    };
+    let eager = |fb: &mut Framebuffer| {
+        draw(
+            fb,
+            &Eager(GouraudShader::new(inputs)),
+            n,
+            &mesh.indices,
+            &state,
+        );
+    };
+    let want = image(&eager, 1);
+    let lit = want.iter().filter(|p| p.x > 0.0).count();
+    assert!(
+        lit > 50_000,
+        "the sphere must fill much of the image ({lit})"
+    );
+    for threads in [1, 2] {
+        assert!(image(&lazy, threads) == want, "{threads} threads");
+    }
+}

@@ -135,13 +135,13 @@ impl<V: Varyings, F: Copy> Chunk<V, F> {
             None => {
                 let tri = Triangle {
                     shape,
-                    var: at.map(|i| verts.var(i)),
+                    var: at.map(|i| verts.var(i, shader)),
                     face: shader.face(*idx),
                 };
                 self.push_triangle(tri, tiles_x)
             }
             Some(Ok(s)) => {
-                let var = at.map(|i| verts.var(i));
+                let var = at.map(|i| verts.var(i, shader));
                 self.push_point(s.point(var.each_ref(), shader.face(*idx)), tiles_x)
             }
             Some(Err(())) => false,
@@ -331,17 +331,20 @@ pub fn draw_ranged<S: Shader>(
     // index range, set-up triangles, bins — so a draw's working memory stays bounded
     // whatever the mesh size. Segments are fixed in size, so the order every tile sees
     // (hence every pixel) is the same for any thread count.
+    // Varyings on demand only with index locality: otherwise the groups of vertices are
+    // shared by many chunks of triangles, and computing them up front costs less.
     let whole = ranges.whole;
+    let eager = whole || !S::VARYINGS_ON_DEMAND;
     if whole {
         let t0 = Instant::now();
-        vertex::run(shader, 0..vertex_count, width, height, verts);
+        vertex::run(shader, 0..vertex_count, width, height, eager, verts);
         stats.vertex_ms += ms(t0, Instant::now());
     }
     for (g, range) in ranges.ranges.iter().enumerate() {
         let seg = &indices[g * SEGMENT..((g + 1) * SEGMENT).min(indices.len())];
         let t0 = Instant::now();
         if !whole {
-            vertex::run(shader, range.clone(), width, height, verts);
+            vertex::run(shader, range.clone(), width, height, eager, verts);
         }
         let t1 = Instant::now();
         let front = front_pass(shader, verts, seg, fb, state, front);

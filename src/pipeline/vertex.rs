@@ -1,6 +1,8 @@
 //! Vertex stage: every vertex through the shader once (indexed shading: a vertex shared by
 //! six triangles is transformed and, for Gouraud, lit once).
 
+use std::sync::OnceLock;
+
 use glam::Vec4;
 
 use super::clip::{outcode, PLANES};
@@ -97,12 +99,19 @@ pub fn to_screen_soa<A: Isa>(
     })
 }
 
-/// Shaded vertices in groups of [`LANES`] (the last group padded), as the vertex stage
-/// produces them: in each group the screen positions, then the varyings (structure of arrays
-/// per group), so the front end, which reads every triangle's screen positions but the
-/// varyings only of the few it keeps, does not pull the varyings through the cache.
+/// Vertices after the vertex stage, in groups of [`LANES`] (the last group padded): each
+/// group's screen positions, computed for every vertex, and its varyings, computed only when
+/// a kept triangle first needs them ([`Vertices::var`]) — most vertices of a dense mesh
+/// belong only to back faces or to triangles that cover no sample, and per-vertex work on
+/// them (Gouraud's lighting) would be wasted. The front end reads every triangle's screen
+/// positions but the varyings only of the few it keeps.
 pub struct Vertices<V> {
     groups: Vec<VertexGroup<V>>,
+    /// Per group, when the varyings are computed on demand (else empty, and the groups'
+    /// `var` hold them): set once, by whichever front-end chunk needs the group first (every
+    /// chunk would compute the same values: [`Shader::varyings`] is a function of the
+    /// indices).
+    on_demand: Vec<OnceLock<[V; LANES]>>,
     /// The vertex indices held: `range.start + k` is in group `k / LANES`.
     range: std::ops::Range<usize>,
 }
@@ -111,6 +120,7 @@ pub struct Vertices<V> {
 #[derive(Clone, Copy)]
 struct VertexGroup<V> {
     screen: [ScreenVertex; LANES],
+    /// Computed by the vertex stage, unless on demand.
     var: [V; LANES],
 }
 
@@ -118,12 +128,13 @@ impl<V> Default for Vertices<V> {
     fn default() -> Self {
         Vertices {
             groups: Vec::new(),
+            on_demand: Vec::new(),
             range: 0..0,
         }
     }
 }
 
-impl<V: Copy> Vertices<V> {
+impl<V: Varyings> Vertices<V> {
     /// Where vertex `i` lands on screen, or `None` outside the range run last.
     #[inline(always)]
     pub fn screen(&self, i: u32) -> Option<&ScreenVertex> {
@@ -136,78 +147,131 @@ impl<V: Copy> Vertices<V> {
     }
 
     /// The varyings of vertex `i`, which must be in the range run last (its
-    /// [`Vertices::screen`] is `Some`).
+    /// [`Vertices::screen`] is `Some`); computed with `shader` for its whole group on first
+    /// use when they are on demand.
     #[inline(always)]
-    pub fn var(&self, i: u32) -> V {
+    pub fn var<S: Shader<Varyings = V>>(&self, i: u32, shader: &S) -> V {
         let k = i as usize - self.range.start;
-        self.groups[k / LANES].var[k % LANES]
+        let g = k / LANES;
+        if !S::VARYINGS_ON_DEMAND || self.on_demand.is_empty() {
+            return self.groups[g].var[k % LANES];
+        }
+        let var = self.on_demand[g].get_or_init(|| {
+            let first = (self.range.start + g * LANES) as u32;
+            let last = self.range.end as u32 - 1;
+            crate::simd::dispatch(GroupVaryings {
+                shader,
+                indices: std::array::from_fn(|j| (first + j as u32).min(last)),
+            })
+        });
+        var[k % LANES]
+    }
+}
+
+/// One group's [`Shader::varyings`], compiled per instruction set.
+struct GroupVaryings<'a, S> {
+    shader: &'a S,
+    indices: [u32; LANES],
+}
+
+impl<S: Shader> crate::simd::Kernel for GroupVaryings<'_, S> {
+    type Output = [S::Varyings; LANES];
+
+    #[inline(always)]
+    fn run<A: Isa>(self, isa: A) -> [S::Varyings; LANES] {
+        let mut var = [S::Varyings::from_components(|_| 0.0); LANES];
+        self.shader.varyings(isa, self.indices, &mut var);
+        var
     }
 }
 
 /// Runs the vertex shader for the vertex indices `range`, [`LANES`] at a time through
-/// [`Shader::vertices`], and projects each vertex once; in parallel, results in index order.
+/// [`Shader::positions`], and projects each vertex once; in parallel, results in index order.
 pub fn run<S: Shader>(
     shader: &S,
     range: std::ops::Range<usize>,
     width: u32,
     height: u32,
+    eager: bool,
     out: &mut Vertices<S::Varyings>,
 ) {
     out.range = range.clone();
     if range.is_empty() {
         return;
     }
-    // Each group is written in place: returned by value, 8 vertices would be copied again.
     let groups = range.len().div_ceil(LANES);
     let blank = VertexGroup {
         screen: [ScreenVertex::default(); LANES],
         var: [S::Varyings::from_components(|_| 0.0); LANES],
     };
     out.groups.resize(groups, blank);
+    let last = range.end as u32 - 1;
     // Two groups per call: a shader may interleave their work (`Shader::vertices_pair`).
-    super::par::for_each_chunk_mut(&mut out.groups, 2, |p, groups| {
-        let last = range.end as u32 - 1;
-        let indices = |g: usize| -> [u32; LANES] {
-            let first = (range.start + (2 * p + g) * LANES) as u32;
-            std::array::from_fn(|k| (first + k as u32).min(last))
-        };
-        crate::simd::dispatch(Groups {
+    let stage = |p: usize, out: &mut [VertexGroup<S::Varyings>]| {
+        crate::simd::dispatch(Positions {
             shader,
-            indices: [indices(0), indices(1)],
+            first: (range.start + 2 * p * LANES) as u32,
+            last,
             size: [width, height],
-            out: groups,
+            eager,
+            out,
         })
+    };
+    if eager {
+        out.on_demand.clear();
+        super::par::for_each_chunk_mut(&mut out.groups, 2, stage);
+        return;
+    }
+    out.on_demand.resize_with(groups, OnceLock::new);
+    super::par::for_each_chunk_mut2(&mut out.groups, &mut out.on_demand, 2, |p, out, lazy| {
+        // Varyings left from the previous range are forgotten.
+        for l in lazy {
+            l.take();
+        }
+        stage(p, out)
     });
 }
 
-/// One group of [`LANES`] vertices through the shader and onto the screen, compiled per
-/// instruction set.
-struct Groups<'a, S: Shader> {
+/// One or two groups of [`LANES`] vertices through [`Shader::positions`] and onto the
+/// screen — through [`Shader::vertices`] when `eager`, with their varyings, else through
+/// [`Shader::positions`] alone; compiled per instruction set.
+struct Positions<'a, S: Shader> {
     shader: &'a S,
-    /// The vertex indices of the two groups (the second unused when `out` holds one).
-    indices: [[u32; LANES]; 2],
+    /// The first vertex index, and the last of the range (indices past it repeat it).
+    first: u32,
+    last: u32,
     size: [u32; 2],
-    /// One or two groups.
+    eager: bool,
     out: &'a mut [VertexGroup<S::Varyings>],
 }
 
-impl<S: Shader> crate::simd::Kernel for Groups<'_, S> {
+impl<S: Shader> crate::simd::Kernel for Positions<'_, S> {
     type Output = ();
 
     #[inline(always)]
     fn run<A: Isa>(self, isa: A) {
         let [w, h] = self.size;
-        match self.out {
-            [a, b] => {
+        let idx = |g: usize| -> [u32; LANES] {
+            let first = self.first + (g * LANES) as u32;
+            std::array::from_fn(|k| (first + k as u32).min(self.last))
+        };
+        match (self.out, self.eager) {
+            ([a, b], true) => {
                 let [ca, cb] =
                     self.shader
-                        .vertices_pair(isa, self.indices, [&mut a.var, &mut b.var]);
+                        .vertices_pair(isa, [idx(0), idx(1)], [&mut a.var, &mut b.var]);
                 a.screen = to_screen_soa(isa, ca, w, h);
                 b.screen = to_screen_soa(isa, cb, w, h);
             }
-            [a] => {
-                let c = self.shader.vertices(isa, self.indices[0], &mut a.var);
+            ([a], true) => {
+                let c = self.shader.vertices(isa, idx(0), &mut a.var);
                 a.screen = to_screen_soa(isa, c, w, h);
+            }
+            (groups, false) => {
+                for (g, group) in groups.iter_mut().enumerate() {
+                    let c = self.shader.positions(isa, idx(g));
+                    group.screen = to_screen_soa(isa, c, w, h);
+                }
             }
             _ => {}
         }

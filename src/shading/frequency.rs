@@ -271,6 +271,9 @@ impl Shader for FlatShader<'_> {
 impl Shader for GouraudShader<'_> {
     type Varyings = Vec3;
     type Face = ();
+    /// Lighting a vertex costs far more than checking whether its group is lit: only the
+    /// vertices of kept triangles are lit (on the 4.19 M-triangle sphere about a third).
+    const VARYINGS_ON_DEMAND: bool = true;
     // Deferred (the default), although its "shading" is only the interpolated colour: the
     // block row then stores three components, and the tile's colour is written once per
     // 8-pixel run at the resolve instead of once per row of every triangle — measured faster
@@ -297,6 +300,19 @@ impl Shader for GouraudShader<'_> {
         var: [&mut [Vec3; LANES]; 2],
     ) -> [[A::F; 4]; 2] {
         self.vertex_groups(isa, idx, var)
+    }
+
+    #[inline(always)]
+    fn positions<A: Isa>(&self, isa: A, idx: [u32; LANES]) -> [A::F; 4] {
+        let [p, _] = self.inputs.load_lanes(idx);
+        self.inputs.clip_lanes(isa, &p)
+    }
+
+    #[inline(always)]
+    fn varyings<A: Isa>(&self, isa: A, idx: [u32; LANES], var: &mut [Vec3; LANES]) {
+        let pn = [self.inputs.load_lanes(idx)];
+        self.inputs
+            .illuminate_vertices(isa, self.plan.as_ref(), &pn, [var]);
     }
 
     #[inline(always)]
@@ -436,6 +452,21 @@ mod tests {
         }
     }
 
+    /// Gouraud's colours and positions of a group of vertices, as bit patterns.
+    struct GouraudLanes<'a>(&'a GouraudShader<'a>, [u32; LANES]);
+    impl Kernel for GouraudLanes<'_> {
+        type Output = Vec<u32>;
+        fn run<A: Isa>(self, isa: A) -> Vec<u32> {
+            let mut var = [Vec3::ZERO; LANES];
+            self.0.varyings(isa, self.1, &mut var);
+            let c = self.0.positions(isa, self.1).map(|c| c.to_array());
+            (0..LANES)
+                .flat_map(|k| (0..4).map(move |j| c[j][k]).chain(var[k].to_array()))
+                .map(f32::to_bits)
+                .collect()
+        }
+    }
+
     /// Lanes of `clip_lanes` as bit patterns, lane by lane.
     struct ClipVsScalar<'a>(&'a SurfaceInputs<'a>, [[f32; LANES]; 3]);
     impl Kernel for ClipVsScalar<'_> {
@@ -523,6 +554,39 @@ mod tests {
             if crate::simd::avx2::detected() {
                 let [pair, alone] = crate::simd::avx2::run(PairVsAlone(&shader, idx));
                 assert_eq!(pair, alone, "AVX2, from vertex {start}");
+            }
+        }
+    }
+
+    /// Gouraud's vertex groups (lit eight at a time) give `vertex`'s position and colour bit
+    /// for bit, on every instruction set.
+    #[test]
+    fn gouraud_groups_equal_vertex() {
+        let scene = crate::Scene::showcase();
+        let object = &scene.objects[0];
+        let vp = scene.camera.projection(4.0 / 3.0) * scene.camera.view();
+        let shader = GouraudShader::new(showcase_inputs(&scene, vp));
+        assert!(shader.plan.is_some(), "the batch path is what groups use");
+        let n = object.mesh.positions.len() as u32;
+        for start in [0, 8, n / 3, n.saturating_sub(16)] {
+            let idx = std::array::from_fn(|k| (start + k as u32).min(n - 1));
+            let want: Vec<u32> = idx
+                .iter()
+                .flat_map(|&i| {
+                    let (p, c) = shader.vertex(i);
+                    p.to_array().into_iter().chain(c.to_array())
+                })
+                .map(f32::to_bits)
+                .collect();
+            assert_eq!(
+                GouraudLanes(&shader, idx).run(Base),
+                want,
+                "baseline, {start}"
+            );
+            #[cfg(target_arch = "x86_64")]
+            if crate::simd::avx2::detected() {
+                let got = crate::simd::avx2::run(GouraudLanes(&shader, idx));
+                assert_eq!(got, want, "AVX2, from vertex {start}");
             }
         }
     }

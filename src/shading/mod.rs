@@ -56,6 +56,14 @@ pub trait Shader: Sync {
     /// The image is the same either way as long as `fragments` computes each
     /// lane from that lane's inputs alone.
     const DEFERRED: bool = true;
+    /// `false` (the default): the vertex stage computes every vertex's varyings
+    /// ([`Shader::vertices`]). `true`: on a mesh whose triangles use nearby vertices, it
+    /// computes only positions ([`Shader::positions`]), and a group of vertices gets its
+    /// varyings ([`Shader::varyings`]) when a kept triangle first needs them — right when
+    /// they cost much more than that check (per-vertex lighting), since most vertices of a
+    /// dense mesh belong only to back faces or to triangles that cover no sample. The image
+    /// is the same either way.
+    const VARYINGS_ON_DEMAND: bool = false;
 
     /// Clip-space position and varyings of vertex `index`.
     fn vertex(&self, index: u32) -> (Vec4, Self::Varyings);
@@ -88,6 +96,23 @@ pub trait Shader: Sync {
             isa.load(c[3]),
         ]
     }
+    /// The clip-space positions of [`Shader::vertices`] alone, for a shader with
+    /// [`Shader::VARYINGS_ON_DEMAND`]. Its default calls `vertices` and drops the varyings.
+    #[inline(always)]
+    fn positions<A: Isa>(&self, isa: A, indices: [u32; LANES]) -> [A::F; 4] {
+        let mut var = [Self::Varyings::from_components(|_| 0.0); LANES];
+        self.vertices(isa, indices, &mut var)
+    }
+
+    /// The varyings of [`Shader::vertices`] alone, for a shader with
+    /// [`Shader::VARYINGS_ON_DEMAND`]. Its default takes `vertex`'s lane by lane.
+    #[inline(always)]
+    fn varyings<A: Isa>(&self, _isa: A, indices: [u32; LANES], var: &mut [Self::Varyings; LANES]) {
+        for (v, &i) in var.iter_mut().zip(&indices) {
+            *v = self.vertex(i).1;
+        }
+    }
+
     /// [`Shader::vertices`] for two groups (the vertex stage runs them in pairs). Its default
     /// makes the two calls; a shader with long dependency chains overrides it to interleave
     /// the groups' work. Must give the same values as the two calls.
