@@ -272,7 +272,7 @@ impl Shader for GouraudShader<'_> {
     type Varyings = Vec3;
     type Face = ();
     /// Lighting a vertex costs far more than checking whether its group is lit: only the
-    /// vertices of kept triangles are lit (on the 4.19 M-triangle sphere about a third).
+    /// groups of vertices that kept triangles use are lit (on the 4.19 M-triangle sphere 23 %).
     const VARYINGS_ON_DEMAND: bool = true;
     // Deferred (the default), although its "shading" is only the interpolated colour: the
     // block row then stores three components, and the tile's colour is written once per
