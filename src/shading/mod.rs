@@ -38,12 +38,15 @@ pub struct Run<'a, V, F> {
 
 /// A programmable vertex + fragment stage, in the spirit of euc's `Pipeline`.
 ///
-/// The rasterizer calls [`Shader::vertex`] once per vertex index, [`Shader::face`] once per
-/// triangle that survives trivial rejection (its value is constant over the face — the flat
-/// "provoking" value), and, once the tile's depth is resolved, [`Shader::fragments`] for each
-/// run of [`LANES`] neighbouring pixels that kept a fragment, with the varyings interpolated
-/// perspective-correctly. Its default calls [`Shader::fragment`] lane by lane; a shader with
-/// a vectorised path overrides it.
+/// A shader implements [`Shader::vertex`], [`Shader::face`] and [`Shader::fragment`]; the
+/// other methods have defaults built on them, which a vectorised shader overrides. The
+/// rasterizer computes each vertex once, [`LANES`] at a time ([`Shader::vertices`] — or
+/// [`Shader::positions`], with [`Shader::varyings`] later for the groups kept triangles use,
+/// see [`Shader::VARYINGS_ON_DEMAND`]), calls [`Shader::face`] once per triangle that survives
+/// trivial rejection (its value is constant over the face — the flat "provoking" value), and,
+/// once the tile's depth is resolved, [`Shader::fragments`] for each run of [`LANES`]
+/// neighbouring pixels that kept a fragment, with the varyings interpolated
+/// perspective-correctly. Its default calls [`Shader::fragment`] lane by lane.
 pub trait Shader: Sync {
     /// Values interpolated across triangles.
     type Varyings: Varyings;
