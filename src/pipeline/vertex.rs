@@ -185,8 +185,10 @@ impl<S: Shader> crate::simd::Kernel for GroupVaryings<'_, S> {
     }
 }
 
-/// Runs the vertex shader for the vertex indices `range`, [`LANES`] at a time through
-/// [`Shader::positions`], and projects each vertex once; in parallel, results in index order.
+/// Runs the vertex shader for the vertex indices `range`, [`LANES`] at a time, and projects
+/// each vertex once; in parallel, results in index order. `eager`: through
+/// [`Shader::vertices`], varyings included; otherwise through [`Shader::positions`] alone, and
+/// [`Vertices::var`] computes a group's varyings when they are first asked for.
 pub fn run<S: Shader>(
     shader: &S,
     range: std::ops::Range<usize>,
@@ -232,9 +234,8 @@ pub fn run<S: Shader>(
     });
 }
 
-/// One or two groups of [`LANES`] vertices through [`Shader::positions`] and onto the
-/// screen — through [`Shader::vertices`] when `eager`, with their varyings, else through
-/// [`Shader::positions`] alone; compiled per instruction set.
+/// One or two groups of [`LANES`] vertices through the shader and onto the screen (see
+/// [`run`] for `eager`), compiled per instruction set.
 struct Positions<'a, S: Shader> {
     shader: &'a S,
     /// The first vertex index, and the last of the range (indices past it repeat it).
