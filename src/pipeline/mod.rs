@@ -257,8 +257,6 @@ pub fn draw_with<S: Shader>(
 pub struct IndexRanges {
     /// The vertex range of each segment (empty when no index is below `vertex_count`).
     ranges: Vec<std::ops::Range<usize>>,
-    /// The ranges overlap so much that shading every vertex once is cheaper.
-    whole: bool,
     /// The draw these ranges are for: its vertex and triangle counts.
     vertex_count: usize,
     triangles: usize,
@@ -268,34 +266,34 @@ impl IndexRanges {
     /// The ranges of `indices` over `vertex_count` vertices (indices past the end are culled
     /// by the draw anyway); the segments are scanned in parallel.
     pub fn new(vertex_count: usize, indices: &[[u32; 3]]) -> Self {
-        if vertex_count == 0 {
-            return IndexRanges {
-                ranges: Vec::new(),
-                whole: false,
-                vertex_count,
-                triangles: indices.len(),
-            };
-        }
-        let last = (vertex_count - 1).min(u32::MAX as usize) as u32;
-        let ranges = par::map(indices.len().div_ceil(SEGMENT), |g| {
-            let seg = &indices[g * SEGMENT..((g + 1) * SEGMENT).min(indices.len())];
-            let [lo, hi] = simd::dispatch(IndexBounds(seg.as_flattened()));
-            let hi = hi.min(last);
-            if lo > hi {
-                0..0
-            } else {
-                lo as usize..hi as usize + 1
+        let ranges = match vertex_count.checked_sub(1) {
+            None => Vec::new(),
+            Some(last) => {
+                let last = last.min(u32::MAX as usize) as u32;
+                par::map(indices.len().div_ceil(SEGMENT), |g| {
+                    let seg = &indices[g * SEGMENT..((g + 1) * SEGMENT).min(indices.len())];
+                    let [lo, hi] = simd::dispatch(IndexBounds(seg.as_flattened()));
+                    let hi = hi.min(last);
+                    if lo > hi {
+                        0..0
+                    } else {
+                        lo as usize..hi as usize + 1
+                    }
+                })
             }
-        });
-        // Index ranges that overlap a lot (a mesh without index locality): shade every
-        // vertex once for all segments instead.
-        let span: usize = ranges.iter().map(|r| r.len()).sum();
+        };
         IndexRanges {
             ranges,
-            whole: span > vertex_count + vertex_count / 2,
             vertex_count,
             triangles: indices.len(),
         }
+    }
+
+    /// The ranges overlap a lot (a mesh without index locality): shading every vertex once
+    /// for all segments is cheaper than each segment's range.
+    fn whole(&self) -> bool {
+        let span: usize = self.ranges.iter().map(|r| r.len()).sum();
+        span > self.vertex_count + self.vertex_count / 2
     }
 }
 
@@ -333,7 +331,7 @@ pub fn draw_ranged<S: Shader>(
     // (hence every pixel) is the same for any thread count.
     // Varyings on demand only with index locality: otherwise the groups of vertices are
     // shared by many chunks of triangles, and computing them up front costs less.
-    let whole = ranges.whole;
+    let whole = ranges.whole();
     let eager = whole || !S::VARYINGS_ON_DEMAND;
     if whole {
         let t0 = Instant::now();

@@ -86,29 +86,26 @@ pub fn for_each_chunk_mut<T: Send, F: Fn(usize, &mut [T]) + Sync + Send>(
     }
 }
 
-/// [`for_each_chunk_mut`] over two slices at once: `f(i, a_chunk_i, b_chunk_i)` for the
-/// chunks of `size` items of `a` and of `b`; `b` may be shorter (even empty), its chunks then
-/// run out early (an empty chunk).
+/// [`for_each_chunk_mut`] over two slices of the same length at once: `f(i, a_chunk_i,
+/// b_chunk_i)`.
 pub fn for_each_chunk_mut2<A: Send, B: Send, F: Fn(usize, &mut [A], &mut [B]) + Sync + Send>(
     a: &mut [A],
     b: &mut [B],
     size: usize,
     f: F,
 ) {
-    let n = a.len().div_ceil(size);
-    let mut b: Vec<&mut [B]> = b.chunks_mut(size).collect();
-    b.resize_with(n.max(b.len()), Default::default);
+    debug_assert_eq!(a.len(), b.len());
     #[cfg(feature = "parallel")]
     {
         a.par_chunks_mut(size)
-            .zip(b)
+            .zip(b.par_chunks_mut(size))
             .enumerate()
             .for_each(|(i, (x, y))| f(i, x, y));
     }
     #[cfg(not(feature = "parallel"))]
     {
         a.chunks_mut(size)
-            .zip(b)
+            .zip(b.chunks_mut(size))
             .enumerate()
             .for_each(|(i, (x, y))| f(i, x, y));
     }

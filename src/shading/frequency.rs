@@ -142,6 +142,13 @@ impl SurfaceInputs<'_> {
         out
     }
 
+    /// The clip-space positions of the vertices `idx` ([`Self::clip_lanes`]).
+    #[inline(always)]
+    pub(crate) fn clip_group<A: Isa>(&self, isa: A, idx: [u32; LANES]) -> [A::F; 4] {
+        let [p, _] = self.load_lanes(idx);
+        self.clip_lanes(isa, &p)
+    }
+
     /// The colours of vertices given by their positions and normals (component by
     /// component; Gouraud's per-vertex evaluation), `G` groups of [`LANES`] at once with the
     /// vectors of `isa`, the groups' runs side by side.
@@ -304,8 +311,7 @@ impl Shader for GouraudShader<'_> {
 
     #[inline(always)]
     fn positions<A: Isa>(&self, isa: A, idx: [u32; LANES]) -> [A::F; 4] {
-        let [p, _] = self.inputs.load_lanes(idx);
-        self.inputs.clip_lanes(isa, &p)
+        self.inputs.clip_group(isa, idx)
     }
 
     #[inline(always)]
@@ -360,8 +366,7 @@ impl Shader for PhongShader<'_> {
                 self.inputs.normals[i as usize],
             );
         }
-        let [p, _] = self.inputs.load_lanes(idx);
-        self.inputs.clip_lanes(isa, &p)
+        self.inputs.clip_group(isa, idx)
     }
 
     #[inline(always)]
