@@ -357,15 +357,7 @@ fn block<S: Shader, A: Isa, const FULL: bool, const DEFER: bool>(
                 }
                 inside.to_bitmask()
             } else {
-                let mut m = 0u8;
-                for lane in 0..LANES {
-                    let k = lane as i64;
-                    let e = (base[0] + steps[0] * k - bias[0])
-                        | (base[1] + steps[1] * k - bias[1])
-                        | (base[2] + steps[2] * k - bias[2]);
-                    m |= ((e >= 0) as u8) << lane;
-                }
-                m
+                wide_row_coverage(base, steps, bias)
             };
             cover &= m;
             if cover == 0 {
@@ -414,6 +406,24 @@ fn block<S: Shader, A: Isa, const FULL: bool, const DEFER: bool>(
         kept += pass.count_ones() as u64;
     }
     kept
+}
+
+/// The lanes of a block row inside all three edges, exactly in i64, for a triangle with an
+/// edge too steep for the i32 lanes (rare). Out of line and cold: inlined, its per-lane
+/// products were hoisted into every triangle's setup (~60 instructions and as many stack
+/// slots per triangle, on triangles that almost never take this path).
+#[cold]
+#[inline(never)]
+fn wide_row_coverage(base: [i64; 3], steps: [i64; 3], bias: [i64; 3]) -> u8 {
+    let mut m = 0u8;
+    for lane in 0..LANES {
+        let k = lane as i64;
+        let e = (base[0] + steps[0] * k - bias[0])
+            | (base[1] + steps[1] * k - bias[1])
+            | (base[2] + steps[2] * k - bias[2]);
+        m |= ((e >= 0) as u8) << lane;
+    }
+    m
 }
 
 /// Keeps the fragments of one block row that passed the depth test (`keep`, `pass`): their
