@@ -388,6 +388,15 @@ pub fn setup_projected<V: Copy, F: Copy>(
     }
 }
 
+/// Twice the signed area of the triangle on snapped positions `p` (the edge function of
+/// `p₀p₁` at `p₂`): negative for a front face (counter-clockwise in NDC, since y flips between
+/// NDC and the image). Exact: coordinates below 2²⁹ in magnitude keep every product below 2⁶¹.
+#[inline(always)]
+pub fn signed_area(p: [[i32; 2]; 3]) -> i64 {
+    let [a, b, c] = p.map(|v| [v[0] as i64, v[1] as i64]);
+    (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+}
+
 /// Why [`shape`] set no triangle up.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Rejected {
@@ -407,12 +416,9 @@ pub fn shape(
     height: u32,
     cull: CullMode,
 ) -> Result<(Shape, [usize; 3]), Rejected> {
-    let mut p = v.map(|v| [v.p[0] as i64, v.p[1] as i64]);
-    let mut z = v.map(|v| v.z);
-    let mut inv_w = v.map(|v| v.inv_w);
     // Twice the signed area; negative for counter-clockwise-in-NDC (front) faces, since the
     // y axis flips between NDC and the image.
-    let area = Edge::new(p[0], p[1]).eval(p[2][0], p[2][1]);
+    let area = signed_area(v.map(|v| v.p));
     if area == 0 {
         return Err(Rejected::Empty);
     }
@@ -422,6 +428,9 @@ pub fn shape(
         CullMode::Front if front => return Err(Rejected::Culled),
         _ => {}
     }
+    let mut p = v.map(|v| [v.p[0] as i64, v.p[1] as i64]);
+    let mut z = v.map(|v| v.z);
+    let mut inv_w = v.map(|v| v.inv_w);
     let area = if front {
         p.swap(1, 2);
         z.swap(1, 2);
@@ -458,4 +467,38 @@ pub fn shape(
         inv_area: 1.0 / area as f32,
     };
     Ok((shape, if front { [0, 2, 1] } else { [0, 1, 2] }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The two-product area equals the edge function of p₀p₁ at p₂ (the definition the
+    /// coverage test uses), up to the coordinate limit; a counter-clockwise-in-NDC triangle
+    /// (clockwise in the y-down image) is negative.
+    #[test]
+    fn signed_area_is_the_edge_function_at_the_third_vertex() {
+        let m = (1 << 29) - 1;
+        let mut r = 0x2545_F491u32;
+        let mut next = || {
+            r ^= r << 13;
+            r ^= r >> 17;
+            r ^= r << 5;
+            // Mostly small coordinates, some at ±2²⁹.
+            match r % 8 {
+                0 => m,
+                1 => -m,
+                _ => (r >> 3) as i32 % 4096 - 2048,
+            }
+        };
+        for _ in 0..10_000 {
+            let p: [[i32; 2]; 3] = std::array::from_fn(|_| [next(), next()]);
+            let wide = p.map(|v| [v[0] as i64, v[1] as i64]);
+            let want = Edge::new(wide[0], wide[1]).eval(wide[2][0], wide[2][1]);
+            assert_eq!(signed_area(p), want, "{p:?}");
+        }
+        // NDC counter-clockwise (0,0) → (1,0) → (0,1) is (0,0) → (1,0) → (0,−1) in the image.
+        assert!(signed_area([[0, 0], [256, 0], [0, -256]]) < 0);
+        assert_eq!(signed_area([[0, 0], [256, 0], [0, 256]]), 256 * 256);
+    }
 }

@@ -106,28 +106,27 @@ pub fn to_screen_soa<A: Isa>(
 /// them (Gouraud's lighting) would be wasted. The front end reads every triangle's screen
 /// positions but the varyings only of the few it keeps.
 pub struct Vertices<V> {
-    groups: Vec<VertexGroup<V>>,
-    /// Per group, when the varyings are computed on demand (else empty, and the groups'
-    /// `var` hold them): set once, by whichever front-end chunk needs the group first (every
-    /// chunk would compute the same values: [`Shader::varyings`] is a function of the
-    /// indices).
+    /// Per group, the screen positions: apart from the varyings, so that the front end's
+    /// pass over every triangle's vertices touches only these (on the 75 k-vertex armadillo
+    /// 1.5 MB, which stays in a core's L2, instead of groups of 352 bytes each).
+    /// (Flat, vertex by vertex: `range.start + k` at `k`, exactly `range.len()` of them
+    /// between draws, so that one bounds check finds a vertex.)
+    screen: Vec<ScreenVertex>,
+    /// Per group, the varyings computed by the vertex stage (empty when on demand).
+    var: Vec<[V; LANES]>,
+    /// Per group, when the varyings are computed on demand (else empty, and `var` holds
+    /// them): set once, by whichever front-end chunk needs the group first (every chunk would
+    /// compute the same values: [`Shader::varyings`] is a function of the indices).
     on_demand: Vec<OnceLock<[V; LANES]>>,
     /// The vertex indices held: `range.start + k` is in group `k / LANES`.
     range: std::ops::Range<usize>,
 }
 
-/// [`LANES`] consecutive vertices after the vertex stage.
-#[derive(Clone, Copy)]
-struct VertexGroup<V> {
-    screen: [ScreenVertex; LANES],
-    /// Computed by the vertex stage, unless on demand.
-    var: [V; LANES],
-}
-
 impl<V> Default for Vertices<V> {
     fn default() -> Self {
         Vertices {
-            groups: Vec::new(),
+            screen: Vec::new(),
+            var: Vec::new(),
             on_demand: Vec::new(),
             range: 0..0,
         }
@@ -138,12 +137,7 @@ impl<V: Varyings> Vertices<V> {
     /// Where vertex `i` lands on screen, or `None` outside the range run last.
     #[inline(always)]
     pub fn screen(&self, i: u32) -> Option<&ScreenVertex> {
-        let k = (i as usize).wrapping_sub(self.range.start);
-        if k < self.range.len() {
-            Some(&self.groups[k / LANES].screen[k % LANES])
-        } else {
-            None
-        }
+        self.screen.get((i as usize).wrapping_sub(self.range.start))
     }
 
     /// The varyings of vertex `i`, which must be in the range run last (its
@@ -154,7 +148,7 @@ impl<V: Varyings> Vertices<V> {
         let k = i as usize - self.range.start;
         let g = k / LANES;
         if !S::VARYINGS_ON_DEMAND || self.on_demand.is_empty() {
-            return self.groups[g].var[k % LANES];
+            return self.var[g][k % LANES];
         }
         let var = self.on_demand[g].get_or_init(|| {
             let first = (self.range.start + g * LANES) as u32;
@@ -199,39 +193,44 @@ pub fn run<S: Shader>(
 ) {
     out.range = range.clone();
     if range.is_empty() {
+        out.screen.clear();
         return;
     }
     let groups = range.len().div_ceil(LANES);
-    let blank = VertexGroup {
-        screen: [ScreenVertex::default(); LANES],
-        var: [S::Varyings::from_components(|_| 0.0); LANES],
-    };
-    out.groups.resize(groups, blank);
+    out.screen.resize(groups * LANES, ScreenVertex::default());
     let last = range.end as u32 - 1;
     // Two groups per call: a shader may interleave their work (`Shader::vertices_pair`).
-    let stage = |p: usize, out: &mut [VertexGroup<S::Varyings>]| {
-        crate::simd::dispatch(Positions {
-            shader,
-            first: (range.start + 2 * p * LANES) as u32,
-            last,
-            size: [width, height],
-            eager,
-            out,
-        })
-    };
+    let stage =
+        |p: usize, screen: &mut [[ScreenVertex; LANES]], var: &mut [[S::Varyings; LANES]]| {
+            crate::simd::dispatch(Positions {
+                shader,
+                first: (range.start + 2 * p * LANES) as u32,
+                last,
+                size: [width, height],
+                screen,
+                var,
+            })
+        };
     if eager {
         out.on_demand.clear();
-        super::par::for_each_chunk_mut(&mut out.groups, 2, stage);
+        out.var
+            .resize(groups, [S::Varyings::from_components(|_| 0.0); LANES]);
+        let screen = out.screen.as_chunks_mut::<LANES>().0;
+        super::par::for_each_chunk_mut2(screen, &mut out.var, 2, stage);
+        out.screen.truncate(range.len());
         return;
     }
+    out.var.clear();
     out.on_demand.resize_with(groups, OnceLock::new);
-    super::par::for_each_chunk_mut2(&mut out.groups, &mut out.on_demand, 2, |p, out, lazy| {
+    let screen = out.screen.as_chunks_mut::<LANES>().0;
+    super::par::for_each_chunk_mut2(screen, &mut out.on_demand, 2, |p, screen, lazy| {
         // Varyings left from the previous range are forgotten.
         for l in lazy {
             l.take();
         }
-        stage(p, out)
+        stage(p, screen, &mut [])
     });
+    out.screen.truncate(range.len());
 }
 
 /// One or two groups of [`LANES`] vertices through the shader and onto the screen (see
@@ -242,8 +241,9 @@ struct Positions<'a, S: Shader> {
     first: u32,
     last: u32,
     size: [u32; 2],
-    eager: bool,
-    out: &'a mut [VertexGroup<S::Varyings>],
+    /// The groups' screen positions, and their varyings (empty: positions only).
+    screen: &'a mut [[ScreenVertex; LANES]],
+    var: &'a mut [[S::Varyings; LANES]],
 }
 
 impl<S: Shader> crate::simd::Kernel for Positions<'_, S> {
@@ -256,25 +256,22 @@ impl<S: Shader> crate::simd::Kernel for Positions<'_, S> {
             let first = self.first + (g * LANES) as u32;
             std::array::from_fn(|k| (first + k as u32).min(self.last))
         };
-        match (self.out, self.eager) {
-            ([a, b], true) => {
-                let [ca, cb] =
-                    self.shader
-                        .vertices_pair(isa, [idx(0), idx(1)], [&mut a.var, &mut b.var]);
-                a.screen = to_screen_soa(isa, ca, w, h);
-                b.screen = to_screen_soa(isa, cb, w, h);
+        match (self.screen, self.var) {
+            ([sa, sb], [va, vb]) => {
+                let [ca, cb] = self.shader.vertices_pair(isa, [idx(0), idx(1)], [va, vb]);
+                *sa = to_screen_soa(isa, ca, w, h);
+                *sb = to_screen_soa(isa, cb, w, h);
             }
-            ([a], true) => {
-                let c = self.shader.vertices(isa, idx(0), &mut a.var);
-                a.screen = to_screen_soa(isa, c, w, h);
+            ([sa], [va]) => {
+                let c = self.shader.vertices(isa, idx(0), va);
+                *sa = to_screen_soa(isa, c, w, h);
             }
-            (groups, false) => {
-                for (g, group) in groups.iter_mut().enumerate() {
+            (screen, _) => {
+                for (g, s) in screen.iter_mut().enumerate() {
                     let c = self.shader.positions(isa, idx(g));
-                    group.screen = to_screen_soa(isa, c, w, h);
+                    *s = to_screen_soa(isa, c, w, h);
                 }
             }
-            _ => {}
         }
     }
 }
