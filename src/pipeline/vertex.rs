@@ -99,18 +99,18 @@ pub fn to_screen_soa<A: Isa>(
     })
 }
 
-/// Vertices after the vertex stage, in groups of [`LANES`] (the last group padded): each
-/// group's screen positions, computed for every vertex, and its varyings, computed only when
-/// a kept triangle first needs them ([`Vertices::var`]) — most vertices of a dense mesh
-/// belong only to back faces or to triangles that cover no sample, and per-vertex work on
-/// them (Gouraud's lighting) would be wasted. The front end reads every triangle's screen
-/// positions but the varyings only of the few it keeps.
+/// Vertices after the vertex stage: every vertex's screen position, and the varyings in groups
+/// of [`LANES`] (the last group padded) — computed by the vertex stage, or only when a kept
+/// triangle first needs them ([`Vertices::var`]): most vertices of a dense mesh belong only to
+/// back faces or to triangles that cover no sample, and per-vertex work on them (Gouraud's
+/// lighting) would be wasted. The front end reads every triangle's screen positions but the
+/// varyings only of the few it keeps.
 pub struct Vertices<V> {
-    /// Per group, the screen positions: apart from the varyings, so that the front end's
-    /// pass over every triangle's vertices touches only these (on the 75 k-vertex armadillo
-    /// 1.5 MB, which stays in a core's L2, instead of groups of 352 bytes each).
-    /// (Flat, vertex by vertex: `range.start + k` at `k`, exactly `range.len()` of them
-    /// between draws, so that one bounds check finds a vertex.)
+    /// The screen positions, vertex by vertex (`range.start + k` at `k`, exactly
+    /// `range.len()` of them between draws) and apart from the varyings: one bounds check
+    /// finds a vertex, and the front end's pass over every triangle reads a dense 20-byte
+    /// stride (when they shared 352-byte groups with Phong's varyings, the 4.19 M-triangle
+    /// sphere's set-up took 6 ms longer a frame).
     screen: Vec<ScreenVertex>,
     /// Per group, the varyings computed by the vertex stage (empty when on demand).
     var: Vec<[V; LANES]>,
