@@ -18,14 +18,7 @@ fn stages(c: &mut Criterion) {
     let (w, h) = (1920u32, 1080u32);
     let mesh = &scene.objects[0].mesh;
     let vp = scene.camera.projection(w as f32 / h as f32) * scene.camera.view();
-    let inputs = SurfaceInputs {
-        positions: &mesh.positions,
-        normals: &mesh.normals,
-        material: &scene.objects[0].material,
-        lighting: &scene.lighting,
-        camera: &scene.camera,
-        view_proj: vp,
-    };
+    let inputs = SurfaceInputs::new(mesh, &scene.objects[0].material, &scene, vp);
     let shader = PhongShader::new(inputs);
     let n = mesh.positions.len();
     let pool = rayon::ThreadPoolBuilder::new()

@@ -157,14 +157,7 @@ impl<'s> Renderer<'s> {
             .zip(&self.frequencies)
             .zip(&self.ranges)
         {
-            let inputs = SurfaceInputs {
-                positions: &mesh.positions,
-                normals: &mesh.normals,
-                material,
-                lighting: &self.scene.lighting,
-                camera: &self.scene.camera,
-                view_proj: self.view_proj,
-            };
+            let inputs = SurfaceInputs::new(mesh, material, self.scene, self.view_proj);
             let s = match freq {
                 Frequency::Flat => draw_ranged(
                     &mut self.buffers,

@@ -755,15 +755,9 @@ fn varyings_on_demand_give_the_pixels_of_eager_varyings() {
     assert!(mesh.indices.len() > 1 << 17);
     let scene = Scene::around(vec![Object::new("s", mesh, Material::default())]).unwrap();
     let (w, h) = (640, 480);
-    let mesh = &scene.objects[0].mesh;
-    let inputs = SurfaceInputs {
-        positions: &mesh.positions,
-        normals: &mesh.normals,
-        material: &scene.objects[0].material,
-        lighting: &scene.lighting,
-        camera: &scene.camera,
-        view_proj: scene.camera.projection(w as f32 / h as f32) * scene.camera.view(),
-    };
+    let (mesh, material) = (&scene.objects[0].mesh, &scene.objects[0].material);
+    let vp = scene.camera.projection(w as f32 / h as f32) * scene.camera.view();
+    let inputs = SurfaceInputs::new(mesh, material, &scene, vp);
     let image = |shader: &(dyn Fn(&mut Framebuffer) + Sync), threads: usize| {
         let mut fb = Framebuffer::new(w, h).unwrap();
         let pool = rayon::ThreadPoolBuilder::new()

@@ -63,31 +63,8 @@ where
     }
 }
 
-/// Calls `f(i, chunk_i)` for the chunks of `size` items (the last may be shorter), in
-/// parallel when enabled.
-pub fn for_each_chunk_mut<T: Send, F: Fn(usize, &mut [T]) + Sync + Send>(
-    items: &mut [T],
-    size: usize,
-    f: F,
-) {
-    #[cfg(feature = "parallel")]
-    {
-        items
-            .par_chunks_mut(size)
-            .enumerate()
-            .for_each(|(i, c)| f(i, c));
-    }
-    #[cfg(not(feature = "parallel"))]
-    {
-        items
-            .chunks_mut(size)
-            .enumerate()
-            .for_each(|(i, c)| f(i, c));
-    }
-}
-
-/// [`for_each_chunk_mut`] over two slices of the same length at once: `f(i, a_chunk_i,
-/// b_chunk_i)`.
+/// Calls `f(i, a_chunk_i, b_chunk_i)` for the chunks of `size` items of two slices of the
+/// same length (the last may be shorter), in parallel when enabled.
 pub fn for_each_chunk_mut2<A: Send, B: Send, F: Fn(usize, &mut [A], &mut [B]) + Sync + Send>(
     a: &mut [A],
     b: &mut [B],

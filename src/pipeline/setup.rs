@@ -416,8 +416,6 @@ pub fn shape(
     height: u32,
     cull: CullMode,
 ) -> Result<(Shape, [usize; 3]), Rejected> {
-    // Twice the signed area; negative for counter-clockwise-in-NDC (front) faces, since the
-    // y axis flips between NDC and the image.
     let area = signed_area(v.map(|v| v.p));
     if area == 0 {
         return Err(Rejected::Empty);

@@ -211,25 +211,24 @@ pub fn run<S: Shader>(
                 var,
             })
         };
+    let screen = out.screen.as_chunks_mut::<LANES>().0;
     if eager {
         out.on_demand.clear();
         out.var
             .resize(groups, [S::Varyings::from_components(|_| 0.0); LANES]);
-        let screen = out.screen.as_chunks_mut::<LANES>().0;
         super::par::for_each_chunk_mut2(screen, &mut out.var, 2, stage);
-        out.screen.truncate(range.len());
-        return;
+    } else {
+        out.var.clear();
+        out.on_demand.resize_with(groups, OnceLock::new);
+        super::par::for_each_chunk_mut2(screen, &mut out.on_demand, 2, |p, screen, lazy| {
+            // Varyings left from the previous range are forgotten.
+            for l in lazy {
+                l.take();
+            }
+            stage(p, screen, &mut [])
+        });
     }
-    out.var.clear();
-    out.on_demand.resize_with(groups, OnceLock::new);
-    let screen = out.screen.as_chunks_mut::<LANES>().0;
-    super::par::for_each_chunk_mut2(screen, &mut out.on_demand, 2, |p, screen, lazy| {
-        // Varyings left from the previous range are forgotten.
-        for l in lazy {
-            l.take();
-        }
-        stage(p, screen, &mut [])
-    });
+    // The padding of the last group goes: `screen` holds exactly the range.
     out.screen.truncate(range.len());
 }
 

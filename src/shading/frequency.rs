@@ -11,7 +11,7 @@ use super::{ColorLanes, Lanes, Run, Shader, LANES};
 use crate::brdf::Material;
 use crate::illumination::shade;
 use crate::light::Lighting;
-use crate::scene::Camera;
+use crate::scene::{Camera, Mesh, Scene};
 use crate::simd::Isa;
 
 /// Where the illumination equation is evaluated.
@@ -74,6 +74,21 @@ pub struct SurfaceInputs<'a> {
     pub camera: &'a Camera,
     /// World → clip.
     pub view_proj: Mat4,
+}
+
+impl<'a> SurfaceInputs<'a> {
+    /// The inputs of `mesh` in `material`, under `scene`'s lights and seen by its camera
+    /// through `view_proj` (world → clip).
+    pub fn new(mesh: &'a Mesh, material: &'a Material, scene: &'a Scene, view_proj: Mat4) -> Self {
+        SurfaceInputs {
+            positions: &mesh.positions,
+            normals: &mesh.normals,
+            material,
+            lighting: &scene.lighting,
+            camera: &scene.camera,
+            view_proj,
+        }
+    }
 }
 
 impl SurfaceInputs<'_> {
@@ -426,14 +441,7 @@ mod tests {
     /// The showcase's first object under its lights, seen through `view_proj`.
     fn showcase_inputs(scene: &crate::Scene, view_proj: Mat4) -> SurfaceInputs<'_> {
         let object = &scene.objects[0];
-        SurfaceInputs {
-            positions: &object.mesh.positions,
-            normals: &object.mesh.normals,
-            material: &object.material,
-            lighting: &scene.lighting,
-            camera: &scene.camera,
-            view_proj,
-        }
+        SurfaceInputs::new(&object.mesh, &object.material, scene, view_proj)
     }
 
     /// Both groups of `vertices_pair` and the two `vertices` calls, as bit patterns.
