@@ -46,11 +46,6 @@ fn timed(threads: usize, work: &(dyn Fn(usize) -> u64 + Sync)) -> (f64, u64) {
     (t.elapsed().as_secs_f64(), r)
 }
 
-fn median(v: &mut [f64]) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
 fn main() {
     let mut reps = 12;
     let mut args = std::env::args().skip(1);
@@ -97,10 +92,9 @@ fn main() {
             line += &format!(" {s:.2}");
             speedups.push(s);
         }
-        let (lo, hi) = speedups
-            .iter()
-            .fold((f64::MAX, 0.0f64), |(lo, hi), &s| (lo.min(s), hi.max(s)));
-        let m = median(&mut speedups);
+        // Sorted once: smallest, median and largest read off (`reps` > 0).
+        speedups.sort_by(f64::total_cmp);
+        let (lo, m, hi) = (speedups[0], speedups[reps / 2], speedups[reps - 1]);
         println!(
             "{name}: 2-thread speedup median {m:.2}, range {lo:.2}–{hi:.2}, fastest against \
              fastest {:.2} ({:.3} s / {:.3} s); per rep:{line}",
