@@ -492,16 +492,18 @@ fn segmented_draws_match_for_any_triangle_order() {
     );
 }
 
-/// Random overlapping triangles with interpolated colours, for [`Shader::DEFERRED`] on or off.
-struct Soup<'a, const D: bool> {
+/// Random overlapping triangles with interpolated colours, for [`Shader::DEFERRED`] and
+/// [`Shader::CHEAP`] on or off.
+struct Soup<'a, const D: bool, const C: bool = false> {
     clip: &'a [Vec4],
     color: &'a [Vec3],
 }
 
-impl<const D: bool> Shader for Soup<'_, D> {
+impl<const D: bool, const C: bool> Shader for Soup<'_, D, C> {
     type Varyings = Vec3;
     type Face = ();
     const DEFERRED: bool = D;
+    const CHEAP: bool = C;
     fn vertex(&self, i: u32) -> (Vec4, Vec3) {
         (self.clip[i as usize], self.color[i as usize])
     }
@@ -512,17 +514,31 @@ impl<const D: bool> Shader for Soup<'_, D> {
 }
 
 /// Shading each fragment as it passes the depth test gives the same pixels as shading each
-/// pixel's nearest fragment after the tile is resolved; over two draws into a framebuffer
-/// cleared to a colour, pixels no triangle covers read back as that colour.
+/// pixel's nearest fragment after the tile is resolved, and as doing the one for large
+/// triangles and the other for small ones in the same tiles ([`Shader::CHEAP`]); over two
+/// draws into a framebuffer cleared to a colour, pixels no triangle covers read back as that
+/// colour.
 #[test]
 fn immediate_and_deferred_shading_give_the_same_pixels() {
     let (w, h) = (301, 203);
     let mut rng = Lcg(11);
     let mut f = || (rng.next() % 2001) as f32 / 1000.0 - 1.0;
-    let n = 3 * 400;
-    let clip: Vec<Vec4> = (0..n)
-        .map(|_| Vec4::new(f() * 1.2, f() * 1.2, f() * 0.9, 1.0 + 0.5 * f().abs()))
-        .collect();
+    // 400 triangles across the image (large: their planes are stepped, and a `CHEAP`
+    // shader shades them at once), then 3000 of a few pixels (deferred), interleaved.
+    let mut clip = Vec::new();
+    for t in 0..3400 {
+        let size = if t % 9 == 0 { 1.2 } else { 0.04 };
+        let (cx, cy) = (f(), f());
+        for _ in 0..3 {
+            let (x, y) = if size > 1.0 {
+                (f() * size, f() * size)
+            } else {
+                (cx + f() * size, cy + f() * size)
+            };
+            clip.push(Vec4::new(x, y, f() * 0.9, 1.0 + 0.5 * f().abs()));
+        }
+    }
+    let n = clip.len();
     let color: Vec<Vec3> = (0..n).map(|_| Vec3::new(f(), f(), f()).abs()).collect();
     let tris: Vec<[u32; 3]> = (0..n as u32 / 3)
         .map(|t| [3 * t, 3 * t + 1, 3 * t + 2])
@@ -533,38 +549,28 @@ fn immediate_and_deferred_shading_give_the_same_pixels() {
     };
     let clear = Vec3::new(0.1, 0.2, 0.3);
     let mut images = Vec::new();
-    for deferred in [true, false] {
+    for mode in 0..3 {
         let mut fb = Framebuffer::new(w, h).unwrap();
         fb.clear(clear);
         let (a, b) = tris.split_at(tris.len() / 2);
         let mut stats = Vec::new();
         for half in [a, b] {
-            stats.push(if deferred {
-                draw(
+            let (clip, color) = (&clip[..], &color[..]);
+            stats.push(match mode {
+                0 => draw(&mut fb, &Soup::<true> { clip, color }, n, half, &state),
+                1 => draw(&mut fb, &Soup::<false> { clip, color }, n, half, &state),
+                _ => draw(
                     &mut fb,
-                    &Soup::<true> {
-                        clip: &clip,
-                        color: &color,
-                    },
+                    &Soup::<true, true> { clip, color },
                     n,
                     half,
                     &state,
-                )
-            } else {
-                draw(
-                    &mut fb,
-                    &Soup::<false> {
-                        clip: &clip,
-                        color: &color,
-                    },
-                    n,
-                    half,
-                    &state,
-                )
+                ),
             });
         }
-        if deferred {
-            // The soup overlaps: more fragments pass the depth test than pixels get shaded.
+        if mode != 1 {
+            // The soup overlaps: more fragments pass the depth test than pixels get shaded
+            // at the resolve.
             assert!(stats[0].fragments_shaded > stats[0].pixels_shaded);
         }
         let mut uncovered = 0;
@@ -587,6 +593,10 @@ fn immediate_and_deferred_shading_give_the_same_pixels() {
     assert!(
         images[0] == images[1],
         "immediate shading differs from deferred"
+    );
+    assert!(
+        images[0] == images[2],
+        "shading large triangles at once and small ones deferred differs from deferred"
     );
 }
 

@@ -4,7 +4,9 @@
 //! the surviving fragments in the tile's [`TileScratch`]; [`resolve`] then shades every pixel
 //! that kept a fragment exactly once, [`LANES`] neighbours per call of
 //! [`Shader::fragments`]. A pixel covered by several triangles is therefore shaded once (no
-//! overdraw shading) and tiny triangles still fill whole shading batches.
+//! overdraw shading) and tiny triangles still fill whole shading batches. A large triangle's
+//! depth and varyings are stepped as planes from row to row ([`Planes`]); a small one's are
+//! computed at every row from its exact edge values (which [`Point::of`] reproduces).
 
 use glam::Vec3;
 
@@ -191,13 +193,18 @@ pub fn rasterize<S: Shader, A: Isa>(
     }
     scratch.prepare(&tri.face);
     let rs = RowSteps::new(isa, tri);
-    let deferred = state.defers::<S>();
     let mut kept = 0;
     // A small triangle (most of a dense mesh's): its box is at most 16 rows by 24 columns and
     // mostly partly covered, so its rows are edge-tested directly, the whole box as one row of
     // blocks, without classifying 8×8 blocks first (measured on the bunny's raster stage:
     // boxes up to 8×16 gain ~7 %, 16×24 a few % more, larger no more).
-    let small = y1 - y0 < 2 * BLOCK && x1 - x0 < 3 * BLOCK;
+    //
+    // A large triangle (its whole box beyond that size, in any tile) has its interpolants
+    // stepped from row to row as planes instead ([`Planes`]): far fewer operations a row.
+    let planar = tri.max[1] - tri.min[1] >= 2 * BLOCK || tri.max[0] - tri.min[0] >= 3 * BLOCK;
+    let small = !planar && y1 - y0 < 2 * BLOCK && x1 - x0 < 3 * BLOCK;
+    let planes = planar.then(|| Planes::new(isa, tri));
+    let deferred = state.defers::<S>() && !(planar && S::CHEAP);
     // Blocks aligned to the tile grid.
     let mut by = if small {
         y0
@@ -219,28 +226,49 @@ pub fn rasterize<S: Shader, A: Isa>(
             } else {
                 classify(tri, px0, py0, px1, py1)
             };
-            match (coverage, deferred) {
-                (Coverage::Outside, _) => {}
-                (Coverage::Inside, true) => {
-                    kept += block::<S, A, true, true>(shader, tri, tile, state, scratch, &rs, rect)
+            let (t, pl) = ((&mut *tile, state, &mut *scratch), planes.as_ref());
+            kept += match coverage {
+                Coverage::Outside => 0,
+                Coverage::Inside => {
+                    any_block::<S, A, true>(shader, tri, t, &rs, rect, deferred, pl)
                 }
-                (Coverage::Partial, true) => {
-                    kept += block::<S, A, false, true>(shader, tri, tile, state, scratch, &rs, rect)
+                Coverage::Partial => {
+                    any_block::<S, A, false>(shader, tri, t, &rs, rect, deferred, pl)
                 }
-                (Coverage::Inside, false) => {
-                    kept += block::<S, A, true, false>(shader, tri, tile, state, scratch, &rs, rect)
-                }
-                (Coverage::Partial, false) => {
-                    kept +=
-                        block::<S, A, false, false>(shader, tri, tile, state, scratch, &rs, rect)
-                }
-            }
+            };
             bx += BLOCK;
         }
         by = py1 + 1;
     }
     kept
 }
+
+/// One block through [`plane_block`] (with `planes`) or [`block`], `DEFER` as `deferred`.
+#[inline(always)]
+fn any_block<S: Shader, A: Isa, const FULL: bool>(
+    shader: &S,
+    tri: &Triangle<S::Varyings, S::Face>,
+    t: Target<'_, '_, S>,
+    rs: &RowSteps<A>,
+    rect: Rect,
+    deferred: bool,
+    planes: Option<&Planes<A>>,
+) -> u64 {
+    match (deferred, planes) {
+        (true, Some(pl)) => plane_block::<S, A, FULL, true>(shader, tri, t, rs, pl, rect),
+        (false, Some(pl)) => plane_block::<S, A, FULL, false>(shader, tri, t, rs, pl, rect),
+        (true, None) => block::<S, A, FULL, true>(shader, tri, t, rs, rect),
+        (false, None) => block::<S, A, FULL, false>(shader, tri, t, rs, rect),
+    }
+}
+
+/// Where a block's fragments go: the tile, the fixed-function state, the tile's kept
+/// fragments.
+type Target<'a, 'b, S> = (
+    &'a mut TileTarget<'b>,
+    &'a RasterState,
+    &'a mut TileScratch<<S as Shader>::Varyings, <S as Shader>::Face>,
+);
 
 /// A triangle's per-lane constants along a block row, the same for every block.
 #[derive(Clone, Copy)]
@@ -312,6 +340,166 @@ impl Rect {
 /// 7·step < 2³⁰, so (clamped base) + lane·step stays inside i32.
 const MAX_I32_STEP: i64 = (1 << 30) / 8;
 
+/// Largest |∂E/∂x| and |∂E/∂y| per pixel for which [`plane_block`] steps the edge values of
+/// a whole block in i32 lanes: 7 columns and 7 rows move E by less than 14·2²⁶ < 2³⁰.
+const MAX_STEPPED: i64 = 1 << 26;
+
+/// A large triangle's interpolants as planes over the screen, stepped from row to row
+/// instead of computed from the barycentric weights at every row: z, Q = Σ l_k/w_k and,
+/// per varying component c, N_c = Σ l_k·v_kc/w_k, all linear in screen space, so that the
+/// perspective-correct value is N_c / Q (Heckbert & Moreton 1991). A block row then costs
+/// one addition per plane, one division and one product per component.
+struct Planes<A: Isa> {
+    /// v_kc / w_k: the vertex coefficients of the N_c planes.
+    coef: [[f32; 3]; MAX_COMPONENTS],
+    /// ∂N_c/∂y per pixel row.
+    dn: [f32; MAX_COMPONENTS],
+    /// ∂z/∂y and ∂Q/∂y per pixel row.
+    dz: A::F,
+    dq: A::F,
+    /// ∂E_i/∂y per pixel row in i32 lanes, when `stepped`.
+    edge_dy: [A::I; 3],
+    /// Every edge's ∂E/∂x and ∂E/∂y is below [`MAX_STEPPED`]: the coverage of a block row
+    /// comes from edge values stepped in i32 lanes; otherwise as in [`block`].
+    stepped: bool,
+}
+
+impl<A: Isa> Planes<A> {
+    #[inline(always)]
+    fn new<V: Varyings, F>(isa: A, tri: &Triangle<V, F>) -> Self {
+        // ∂l_k/∂y = (∂E_k/∂y)/(2·area) per pixel row.
+        let dly: [f32; 3] = tri.edges.map(|e| (e.b as i64 * ONE) as f32 * tri.inv_area);
+        let plane = |c: [f32; 3]| dly[0] * c[0] + dly[1] * c[1] + dly[2] * c[2];
+        let mut coef = [[0.0; 3]; MAX_COMPONENTS];
+        let mut dn = [0.0; MAX_COMPONENTS];
+        for c in 0..V::COMPONENTS {
+            coef[c] = std::array::from_fn(|k| tri.var[k].component(c) * tri.inv_w[k]);
+            dn[c] = plane(coef[c]);
+        }
+        let stepped = tri.edges.iter().all(|e| {
+            (e.a as i64 * ONE).abs() < MAX_STEPPED && (e.b as i64 * ONE).abs() < MAX_STEPPED
+        });
+        Planes {
+            coef,
+            dn,
+            dz: isa.splat(plane(tri.z)),
+            dq: isa.splat(plane(tri.inv_w)),
+            edge_dy: tri.edges.map(|e| isa.splat_i((e.b as i64 * ONE) as i32)),
+            stepped,
+        }
+    }
+}
+
+/// [`block`] for a large triangle: the same coverage and depth test, with z and the
+/// varyings stepped as [`Planes`] from the block's first row.
+#[inline(always)]
+fn plane_block<S: Shader, A: Isa, const FULL: bool, const DEFER: bool>(
+    shader: &S,
+    tri: &Triangle<S::Varyings, S::Face>,
+    (tile, state, scratch): Target<'_, '_, S>,
+    rs: &RowSteps<A>,
+    pl: &Planes<A>,
+    rect: Rect,
+) -> u64 {
+    let [ox, oy] = tile.origin;
+    let isa = rs.isa;
+    let n = S::Varyings::COMPONENTS;
+    let sx = rect.bx as i64 * ONE + HALF;
+    let first = tri
+        .edges
+        .map(|e| e.eval(sx, rect.rows[0] as i64 * ONE + HALF));
+    // The planes at the block's first row, from its exact edge values as in `block`.
+    let l: [A::F; 3] =
+        std::array::from_fn(|k| isa.splat(first[k] as f32 * tri.inv_area) + rs.dl[k]);
+    let mut z = l[0] * rs.tz[0] + l[1] * rs.tz[1] + l[2] * rs.tz[2];
+    let q: [A::F; 3] = std::array::from_fn(|k| l[k] * isa.splat(tri.inv_w[k]));
+    let mut qs = q[0] + q[1] + q[2];
+    let mut nc = [isa.splat(0.0); MAX_COMPONENTS];
+    for (nc, v) in nc.iter_mut().zip(&pl.coef).take(n) {
+        *nc = l[0] * isa.splat(v[0]) + l[1] * isa.splat(v[1]) + l[2] * isa.splat(v[2]);
+    }
+    // E_k − bias_k + lane·step_k in i32 lanes; clamping the first row's value to ±2³⁰
+    // keeps every sign over the block, which moves E by less than 2³⁰ (`MAX_STEPPED`).
+    let mut e: [A::I; 3] = std::array::from_fn(|k| {
+        let e0 = (first[k] - rs.bias[k]).clamp(-(1 << 30), 1 << 30) as i32;
+        isa.splat_i(e0) + rs.lane_steps[k]
+    });
+    let mut kept = 0;
+    for py in rect.rows[0]..=rect.rows[1] {
+        // The row's work, then the step to the next row: a row's values are dead once it
+        // is done, so the planes need no second set of registers.
+        'row: {
+            let mut cover = rect.lanes;
+            if !FULL {
+                let m = if pl.stepped {
+                    let neg = isa.splat_i(-1);
+                    (e[0].simd_gt(neg) & e[1].simd_gt(neg) & e[2].simd_gt(neg)).to_bitmask()
+                } else {
+                    let base = tri.edges.map(|e| e.eval(sx, py as i64 * ONE + HALF));
+                    row_coverage(isa, rs, base)
+                };
+                cover &= m;
+                if cover == 0 {
+                    break 'row;
+                }
+            }
+            let y = (py - oy) as usize & (TILE as usize - 1);
+            let col = (rect.bx - ox) as usize & (TILE as usize - LANES);
+            let pass = depth_row(isa, tile, state, y, col, z, cover);
+            if pass == 0 {
+                break 'row;
+            }
+            let s = isa.splat(1.0) / qs;
+            let mut comps = [[0.0; LANES]; MAX_COMPONENTS];
+            for c in 0..n {
+                comps[c] = (nc[c] * s).to_array();
+            }
+            let at = [y, col];
+            emit::<S, A, DEFER>(
+                isa,
+                shader,
+                tri,
+                tile,
+                state,
+                scratch,
+                at,
+                pass,
+                &comps[..n],
+            );
+            kept += pass.count_ones() as u64;
+        }
+        e = [
+            e[0] + pl.edge_dy[0],
+            e[1] + pl.edge_dy[1],
+            e[2] + pl.edge_dy[2],
+        ];
+        z += pl.dz;
+        qs += pl.dq;
+        for (nc, dn) in nc.iter_mut().zip(pl.dn).take(n) {
+            *nc += isa.splat(dn);
+        }
+    }
+    kept
+}
+
+/// The lanes of the block row whose first sample has edge values `base` that lie inside
+/// all three edges, exact: in i32 lanes after clamping when the steps allow, else in i64.
+#[inline(always)]
+fn row_coverage<A: Isa>(isa: A, rs: &RowSteps<A>, base: [i64; 3]) -> u8 {
+    if rs.narrow {
+        let mut inside = isa.mask(0xFF);
+        for (k, b) in base.into_iter().enumerate() {
+            // Covered when E_k − bias_k ≥ 0. Clamping to ±2³⁰ keeps every sign, since the
+            // row varies by less than 2³⁰.
+            let e0 = (b - rs.bias[k]).clamp(-(1 << 30), 1 << 30) as i32;
+            inside &= (isa.splat_i(e0) + rs.lane_steps[k]).simd_gt(isa.splat_i(-1));
+        }
+        inside.to_bitmask()
+    } else {
+        wide_row_coverage(base, rs.steps, rs.bias)
+    }
+}
+
 /// One block, a row of [`LANES`] pixels at a time. `FULL`: the block is inside all three
 /// edges, so the edge test is skipped. `DEFER`: store fragments for [`resolve`] instead of
 /// shading and adding them here.
@@ -319,9 +507,7 @@ const MAX_I32_STEP: i64 = (1 << 30) / 8;
 fn block<S: Shader, A: Isa, const FULL: bool, const DEFER: bool>(
     shader: &S,
     tri: &Triangle<S::Varyings, S::Face>,
-    tile: &mut TileTarget<'_>,
-    state: &RasterState,
-    scratch: &mut TileScratch<S::Varyings, S::Face>,
+    (tile, state, scratch): Target<'_, '_, S>,
     rs: &RowSteps<A>,
     rect: Rect,
 ) -> u64 {
@@ -329,11 +515,11 @@ fn block<S: Shader, A: Isa, const FULL: bool, const DEFER: bool>(
     let sx = rect.bx as i64 * ONE + HALF;
     let RowSteps {
         isa,
-        steps,
+        steps: _,
         row_steps: dy,
-        bias,
-        narrow,
-        lane_steps,
+        bias: _,
+        narrow: _,
+        lane_steps: _,
         dl,
         tz,
     } = *rs;
@@ -347,18 +533,7 @@ fn block<S: Shader, A: Isa, const FULL: bool, const DEFER: bool>(
         next = [base[0] + dy[0], base[1] + dy[1], base[2] + dy[2]];
         let mut cover = rect.lanes;
         if !FULL {
-            let m = if narrow {
-                let mut inside = isa.mask(0xFF);
-                for k in 0..3 {
-                    // Covered when E_k − bias_k ≥ 0. Clamping to ±2³⁰ keeps every sign,
-                    // since the row varies by less than 2³⁰.
-                    let e0 = (base[k] - bias[k]).clamp(-(1 << 30), 1 << 30) as i32;
-                    inside &= (isa.splat_i(e0) + lane_steps[k]).simd_gt(isa.splat_i(-1));
-                }
-                inside.to_bitmask()
-            } else {
-                wide_row_coverage(base, steps, bias)
-            };
+            let m = row_coverage(isa, rs, base);
             cover &= m;
             if cover == 0 {
                 continue;
@@ -370,39 +545,24 @@ fn block<S: Shader, A: Isa, const FULL: bool, const DEFER: bool>(
         // Masked so the compiler sees every index inside the tile (no bounds checks).
         let y = (py - oy) as usize & (TILE as usize - 1);
         let col = (rect.bx - ox) as usize & (TILE as usize - LANES);
-        let idx = y * TILE as usize + col;
-        let depth: &mut [f32; LANES] = (&mut tile.depth[idx..idx + LANES]).try_into().unwrap();
-        let stored = isa.load(*depth);
-        let pass = if state.depth_test {
-            cover & z.simd_lt(stored).to_bitmask()
-        } else {
-            cover
-        };
+        let pass = depth_row(isa, tile, state, y, col, z, cover);
         if pass == 0 {
             continue;
         }
-        if DEFER {
-            let keep = isa.mask(pass);
-            if state.depth_write {
-                *depth = keep.select(z, stored).to_array();
-            }
-            store::<S, A>(isa, tri, scratch, &l, keep, pass, idx);
-            scratch.pending[y] |= (pass as u64) << col;
-        } else {
-            // Shade now: the LANES fragments of this row in one `fragments` call.
-            tile.written[y] |= (pass as u64) << col;
-            let keep = isa.mask(pass);
-            if state.depth_write {
-                *depth = keep.select(z, stored).to_array();
-            }
-            let n = S::Varyings::COMPONENTS;
-            let mut comps = [[0.0; LANES]; MAX_COMPONENTS];
-            interpolate(isa, tri, &l, &mut comps[..n]);
-            let (vars, faces) = (Lanes::new(&comps[..n]), &[tri.face; LANES]);
-            let mut out = [[0.0; LANES]; 3];
-            shader.fragments(isa, vars, faces, pass, &mut out);
-            state.blend.apply(isa, &out, pass, tile.color_run(idx));
-        }
+        let n = S::Varyings::COMPONENTS;
+        let mut comps = [[0.0; LANES]; MAX_COMPONENTS];
+        interpolate(isa, tri, &l, &mut comps[..n]);
+        emit::<S, A, DEFER>(
+            isa,
+            shader,
+            tri,
+            tile,
+            state,
+            scratch,
+            [y, col],
+            pass,
+            &comps[..n],
+        );
         kept += pass.count_ones() as u64;
     }
     kept
@@ -426,31 +586,73 @@ fn wide_row_coverage(base: [i64; 3], steps: [i64; 3], bias: [i64; 3]) -> u8 {
     m
 }
 
-/// Keeps the fragments of one block row that passed the depth test (`keep`, `pass`): their
-/// perspective-correct varyings, all [`LANES`] at once, component by component.
+/// The lanes of `cover` in the block row at tile row `y`, column `col` whose depth `z`
+/// passes the depth test (`z < stored`, so NaN fails); writes their depth.
 #[inline(always)]
-fn store<S: Shader, A: Isa>(
+fn depth_row<A: Isa>(
     isa: A,
-    tri: &Triangle<S::Varyings, S::Face>,
-    scratch: &mut TileScratch<S::Varyings, S::Face>,
-    l: &[A::F; 3],
-    keep: A::M,
-    pass: u8,
-    idx: usize,
-) {
-    let n = S::Varyings::COMPONENTS;
-    let mut comps = [[0.0; LANES]; MAX_COMPONENTS];
-    interpolate(isa, tri, l, &mut comps[..n]);
-    for (dst, c) in scratch.varyings(idx).iter_mut().zip(&comps) {
-        *dst = keep.select(isa.load(*c), isa.load(*dst)).to_array();
+    tile: &mut TileTarget<'_>,
+    state: &RasterState,
+    y: usize,
+    col: usize,
+    z: A::F,
+    cover: u8,
+) -> u8 {
+    let idx = y * TILE as usize + col;
+    let depth: &mut [f32; LANES] = (&mut tile.depth[idx..idx + LANES]).try_into().unwrap();
+    let stored = isa.load(*depth);
+    let pass = if state.depth_test {
+        cover & z.simd_lt(stored).to_bitmask()
+    } else {
+        cover
+    };
+    if pass != 0 && state.depth_write {
+        *depth = isa.mask(pass).select(z, stored).to_array();
     }
-    if std::mem::size_of::<S::Face>() != 0 {
-        let mut bits = pass;
-        while bits != 0 {
-            let lane = bits.trailing_zeros() as usize;
-            bits &= bits - 1;
-            scratch.faces[idx + lane] = tri.face;
+    pass
+}
+
+/// The fragments `pass` of the block row at tile row `y`, column `col`, with their
+/// perspective-correct varyings `comps` (component arrays): kept for [`resolve`]
+/// (`DEFER`), or shaded by one [`Shader::fragments`] call and blended at once.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn emit<S: Shader, A: Isa, const DEFER: bool>(
+    isa: A,
+    shader: &S,
+    tri: &Triangle<S::Varyings, S::Face>,
+    tile: &mut TileTarget<'_>,
+    state: &RasterState,
+    scratch: &mut TileScratch<S::Varyings, S::Face>,
+    [y, col]: [usize; 2],
+    pass: u8,
+    comps: &[[f32; LANES]],
+) {
+    let idx = y * TILE as usize + col;
+    if DEFER {
+        let keep = isa.mask(pass);
+        for (dst, c) in scratch.varyings(idx).iter_mut().zip(comps) {
+            *dst = keep.select(isa.load(*c), isa.load(*dst)).to_array();
         }
+        if std::mem::size_of::<S::Face>() != 0 {
+            let mut bits = pass;
+            while bits != 0 {
+                let lane = bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                scratch.faces[idx + lane] = tri.face;
+            }
+        }
+        scratch.pending[y] |= (pass as u64) << col;
+    } else {
+        tile.written[y] |= (pass as u64) << col;
+        if S::DEFERRED {
+            // Nearer than any fragment still waiting there (a `CHEAP` shader's).
+            scratch.pending[y] &= !((pass as u64) << col);
+        }
+        let (vars, faces) = (Lanes::new(comps), &[tri.face; LANES]);
+        let mut out = [[0.0; LANES]; 3];
+        shader.fragments(isa, vars, faces, pass, &mut out);
+        state.blend.apply(isa, &out, pass, tile.color_run(idx));
     }
 }
 

@@ -296,10 +296,13 @@ impl Shader for GouraudShader<'_> {
     /// Lighting a vertex costs far more than checking whether its group is lit: only the
     /// groups of vertices that kept triangles use are lit (on the 4.19 M-triangle sphere 23 %).
     const VARYINGS_ON_DEMAND: bool = true;
+    const CHEAP: bool = true;
     // Deferred (the default), although its "shading" is only the interpolated colour: the
     // block row then stores three components, and the tile's colour is written once per
     // 8-pixel run at the resolve instead of once per row of every triangle — measured faster
-    // on meshes of small triangles (bunny, 256×512 sphere: 3–4 %) and no slower on large ones.
+    // on meshes of small triangles (bunny, 256×512 sphere: 3–4 %). Large triangles' rows
+    // write the colour at once (`CHEAP`): no resolve pass for them (32×64 sphere at 1080p,
+    // 1 thread: raster 2.95 → 2.6 ms).
 
     #[inline(always)]
     fn vertex(&self, i: u32) -> (Vec4, Vec3) {

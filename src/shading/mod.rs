@@ -59,6 +59,12 @@ pub trait Shader: Sync {
     /// The image is the same either way as long as `fragments` computes each
     /// lane from that lane's inputs alone.
     const DEFERRED: bool = true;
+    /// `false` (the default). `true` for a deferred shader whose shading costs no more than
+    /// keeping its inputs (the colour is the interpolated varyings): the fragments of large
+    /// triangles, which seldom overlap in a tile, are then shaded as they pass the depth
+    /// test, and only small triangles' wait for the resolve. Same image, as for
+    /// [`Shader::DEFERRED`].
+    const CHEAP: bool = false;
     /// `false` (the default): the vertex stage computes every vertex's varyings
     /// ([`Shader::vertices`]). `true`: on a mesh whose triangles use nearby vertices, it
     /// computes only positions ([`Shader::positions`]), and a group of vertices gets its
