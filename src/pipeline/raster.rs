@@ -5,7 +5,7 @@
 //! that kept a fragment exactly once, [`LANES`] neighbours per call of
 //! [`Shader::fragments`]. A pixel covered by several triangles is therefore shaded once (no
 //! overdraw shading) and tiny triangles still fill whole shading batches. A large triangle's
-//! depth and varyings are stepped as planes from row to row ([`Planes`]); a small one's are
+//! depth and varyings are stepped as planes from row to row (`Planes`); a small one's are
 //! computed at every row from its exact edge values (which [`Point::of`] reproduces).
 
 use glam::Vec3;
