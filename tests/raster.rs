@@ -600,6 +600,59 @@ fn immediate_and_deferred_shading_give_the_same_pixels() {
     );
 }
 
+/// A varying that is the same at the three vertices of a large triangle (interpolated as
+/// planes relative to vertex 0) comes out exactly that value at every fragment, under strong
+/// perspective (w from 0.3 to 3). (Small triangles weight the three vertex values, exact
+/// only to rounding: `one_sample_triangles_equal_their_rasterized_fragment`.)
+#[test]
+fn constant_varyings_stay_exact_under_perspective() {
+    let (w, h) = (256, 192);
+    let mut rng = Lcg(3);
+    let mut f = || (rng.next() % 2001) as f32 / 1000.0 - 1.0;
+    let n = 3 * 60;
+    let clip: Vec<Vec4> = (0..n)
+        .map(|_| {
+            let w = 0.3 + 1.35 * (f() + 1.0);
+            Vec4::new(f() * w, f() * w, f().abs() * 0.9 * w, w)
+        })
+        .collect();
+    // Each triangle one colour, shared by its three vertices.
+    let color: Vec<Vec3> = (0..n)
+        .map(|i| Vec3::new(0.1 + (i / 3) as f32 * 0.013, 0.7, 1.0 / 3.0))
+        .collect();
+    let tris: Vec<[u32; 3]> = (0..n as u32 / 3)
+        .map(|t| [3 * t, 3 * t + 1, 3 * t + 2])
+        .collect();
+    let state = RasterState {
+        cull: CullMode::None,
+        ..RasterState::default()
+    };
+    let want: Vec<Vec3> = color
+        .iter()
+        .step_by(3)
+        .map(|c| *c * 0.5 + Vec3::splat(0.25))
+        .collect();
+    let mut covered = 0;
+    for (t, tri) in tris.iter().enumerate() {
+        let mut fb = Framebuffer::new(w, h).unwrap();
+        fb.clear(Vec3::ZERO);
+        let shader = Soup::<true> {
+            clip: &clip,
+            color: &color,
+        };
+        draw(&mut fb, &shader, n, std::slice::from_ref(tri), &state);
+        for y in 0..h {
+            for x in 0..w {
+                if fb.depth_at(x, y) < 1.0 {
+                    assert_eq!(fb.pixel(x, y), want[t], "triangle {t}, pixel ({x}, {y})");
+                    covered += 1;
+                }
+            }
+        }
+    }
+    assert!(covered > 50_000, "{covered}");
+}
+
 /// A triangle that covers one sample inside a bounding box of at most 2×2 samples is binned
 /// as that one fragment (`Point`); its depth and varyings must be bit-identical to what
 /// rasterizing the triangle gives, and a triangle it finds empty must rasterize to nothing.

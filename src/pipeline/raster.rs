@@ -346,11 +346,12 @@ const MAX_STEPPED: i64 = 1 << 26;
 
 /// A large triangle's interpolants as planes over the screen, stepped from row to row
 /// instead of computed from the barycentric weights at every row: z, Q = Σ l_k/w_k and,
-/// per varying component c, N_c = Σ l_k·v_kc/w_k, all linear in screen space, so that the
-/// perspective-correct value is N_c / Q (Heckbert & Moreton 1991). A block row then costs
-/// one addition per plane, one division and one product per component.
+/// per varying component c, N_c = Σ_{k=1,2} l_k·(v_kc − v_0c)/w_k, all linear in screen
+/// space, so that the perspective-correct value is v_0c + N_c / Q (Heckbert & Moreton
+/// 1991, relative to vertex 0 so that a constant varying stays exact). A block row then
+/// costs one addition per plane, one division, and a product and a sum per component.
 struct Planes<A: Isa> {
-    /// v_kc / w_k: the vertex coefficients of the N_c planes.
+    /// v_0c, and (v_kc − v_0c) / w_k for k = 1, 2: the coefficients of the N_c planes.
     coef: [[f32; 3]; MAX_COMPONENTS],
     /// ∂N_c/∂y per pixel row.
     dn: [f32; MAX_COMPONENTS],
@@ -373,8 +374,10 @@ impl<A: Isa> Planes<A> {
         let mut coef = [[0.0; 3]; MAX_COMPONENTS];
         let mut dn = [0.0; MAX_COMPONENTS];
         for c in 0..V::COMPONENTS {
-            coef[c] = std::array::from_fn(|k| tri.var[k].component(c) * tri.inv_w[k]);
-            dn[c] = plane(coef[c]);
+            let v = tri.var.each_ref().map(|v| v.component(c));
+            let rel = |k: usize| (v[k] - v[0]) * tri.inv_w[k];
+            coef[c] = [v[0], rel(1), rel(2)];
+            dn[c] = dly[1] * coef[c][1] + dly[2] * coef[c][2];
         }
         let stepped = tri.edges.iter().all(|e| {
             (e.a as i64 * ONE).abs() < MAX_STEPPED && (e.b as i64 * ONE).abs() < MAX_STEPPED
@@ -416,7 +419,7 @@ fn plane_block<S: Shader, A: Isa, const FULL: bool, const DEFER: bool>(
     let mut qs = q[0] + q[1] + q[2];
     let mut nc = [isa.splat(0.0); MAX_COMPONENTS];
     for (nc, v) in nc.iter_mut().zip(&pl.coef).take(n) {
-        *nc = l[0] * isa.splat(v[0]) + l[1] * isa.splat(v[1]) + l[2] * isa.splat(v[2]);
+        *nc = l[1] * isa.splat(v[1]) + l[2] * isa.splat(v[2]);
     }
     // E_k − bias_k + lane·step_k in i32 lanes; clamping the first row's value to ±2³⁰
     // keeps every sign over the block, which moves E by less than 2³⁰ (`MAX_STEPPED`).
@@ -452,7 +455,7 @@ fn plane_block<S: Shader, A: Isa, const FULL: bool, const DEFER: bool>(
             let s = isa.splat(1.0) / qs;
             let mut comps = [[0.0; LANES]; MAX_COMPONENTS];
             for c in 0..n {
-                comps[c] = (nc[c] * s).to_array();
+                comps[c] = (isa.splat(pl.coef[c][0]) + nc[c] * s).to_array();
             }
             let at = [y, col];
             emit::<S, A, DEFER>(
