@@ -66,7 +66,7 @@ fn stages(c: &mut Criterion) {
     g.bench_function("bin", |b| b.iter(binned));
     let bins = binned();
     let state = RasterState::default();
-    let mut color = [glam::Vec3::ZERO; 4096];
+    let mut color = [[[0.0f32; 8]; 3]; 512];
     let mut depth = [1.0f32; 4096];
     let mut written = [0u64; TILE as usize];
     let mut scratch = raster::TileScratch::default();

@@ -685,7 +685,7 @@ fn one_sample_triangles_equal_their_rasterized_fragment() {
         else {
             continue;
         };
-        let mut color = [Vec3::ZERO; 4096];
+        let mut color = [[[0.0f32; 8]; 3]; 512];
         let mut depth = [1.0f32; 4096];
         let mut written = [0u64; 64];
         let mut target = TileTarget {
@@ -710,7 +710,7 @@ fn one_sample_triangles_equal_their_rasterized_fragment() {
                 assert_eq!(depth[i].to_bits(), p.z.to_bits());
                 let want = shader.fragment(&p.var, &());
                 assert_eq!(
-                    color[i].to_array().map(f32::to_bits),
+                    [0, 1, 2].map(|c| color[i / 8][c][i % 8].to_bits()),
                     want.to_array().map(f32::to_bits)
                 );
                 seen[0] += 1;

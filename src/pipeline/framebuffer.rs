@@ -1,5 +1,7 @@
 //! Colour and depth storage, kept tile by tile (64×64, as llvmpipe) so each tile's pixels
-//! are one contiguous slice that a worker owns while it rasterizes.
+//! are one contiguous slice that a worker owns while it rasterizes. Colour is stored per run
+//! of [`LANES`] pixels as three component arrays ([`ColorLanes`], "AoSoA"), the layout the
+//! rasterizer's lanes compute, so a run is written with three vector stores and no shuffle.
 //!
 //! Clearing is deferred ("fast clear", as GPUs and llvmpipe's per-tile clear command do):
 //! [`Framebuffer::clear`] only marks every tile. The worker that first rasterizes into a
@@ -11,11 +13,14 @@
 use glam::Vec3;
 
 use crate::error::{Error, Result};
+use crate::shading::{ColorLanes, LANES};
 
 /// Tile edge in pixels.
 pub const TILE: u32 = 64;
 /// Pixels per tile.
 pub const TILE_PIXELS: usize = (TILE * TILE) as usize;
+/// Runs of [`LANES`] pixels per tile.
+pub const TILE_RUNS: usize = TILE_PIXELS / LANES;
 /// Largest width or height accepted.
 pub const MAX_DIMENSION: u32 = 16384;
 /// Largest pixel count accepted (64 Mpx: 1 GiB of colour + depth at 16 bytes a pixel).
@@ -28,9 +33,10 @@ pub struct Framebuffer {
     height: u32,
     tiles_x: u32,
     tiles_y: u32,
-    /// Colour, tile-major: tile `t` occupies `[t·4096, (t+1)·4096)`, rows of 64 inside.
-    pub(crate) color: Vec<Vec3>,
-    /// Depth, same layout as `color`.
+    /// Colour, tile-major: tile `t` occupies runs `[t·512, (t+1)·512)`, 8 runs a row;
+    /// pixel `i` of a tile is lane `i % 8` of run `i / 8`.
+    pub(crate) color: Vec<ColorLanes>,
+    /// Depth, tile-major: tile `t` occupies `[t·4096, (t+1)·4096)`, rows of 64 inside.
     pub(crate) depth: Vec<f32>,
     /// What each tile's storage holds.
     pub(crate) tiles: Vec<TileState>,
@@ -85,7 +91,7 @@ impl Framebuffer {
             height,
             tiles_x,
             tiles_y,
-            color: vec![Vec3::ZERO; n],
+            color: vec![[[0.0; LANES]; 3]; n / LANES],
             depth: vec![1.0; n],
             tiles: vec![
                 TileState {
@@ -129,7 +135,7 @@ impl Framebuffer {
     /// pixels keep reading as the clear colour through `state.written`.
     pub(crate) fn prepare_tile(
         state: &mut TileState,
-        color: &mut [Vec3],
+        color: &mut [ColorLanes],
         depth: &mut [f32],
         clear_color: Vec3,
         read_color: bool,
@@ -140,10 +146,11 @@ impl Framebuffer {
             state.written = [0; TILE as usize];
         }
         if read_color && state.written != TileState::FULL {
-            for (row, bits) in color.chunks_exact_mut(TILE as usize).zip(&state.written) {
-                for (x, c) in row.iter_mut().enumerate() {
+            let runs_per_row = TILE as usize / LANES;
+            for (row, bits) in color.chunks_exact_mut(runs_per_row).zip(&state.written) {
+                for (x, c) in (0..TILE as usize).map(|x| (x, x / LANES)) {
                     if bits >> x & 1 == 0 {
-                        *c = clear_color;
+                        set(&mut row[c], x % LANES, clear_color);
                     }
                 }
             }
@@ -170,7 +177,7 @@ impl Framebuffer {
     pub fn pixel(&self, x: u32, y: u32) -> Vec3 {
         let o = self.offset(x, y);
         if self.color_current(o) {
-            self.color[o]
+            get(&self.color[o / LANES], o % LANES)
         } else {
             self.clear_color
         }
@@ -198,15 +205,13 @@ impl Framebuffer {
                 let start = self.offset(x0, y);
                 let t = &self.tiles[start / TILE_PIXELS];
                 let bits = t.written[(y % TILE) as usize];
-                let stored = &self.color[start..start + n];
                 if t.cleared || bits == 0 {
                     f(&cleared_run[..n]);
-                } else if bits == u64::MAX {
-                    f(stored);
                 } else {
-                    for (x, (r, &c)) in run.iter_mut().zip(stored).enumerate() {
+                    let stored = &self.color[start / LANES..];
+                    for (x, r) in run.iter_mut().enumerate().take(n) {
                         *r = if bits >> x & 1 != 0 {
-                            c
+                            get(&stored[x / LANES], x % LANES)
                         } else {
                             self.clear_color
                         };
@@ -245,6 +250,18 @@ impl Framebuffer {
     }
 }
 
+/// Pixel `lane` of a run.
+#[inline]
+pub(crate) fn get(run: &ColorLanes, lane: usize) -> Vec3 {
+    Vec3::new(run[0][lane], run[1][lane], run[2][lane])
+}
+
+/// Sets pixel `lane` of a run.
+#[inline]
+pub(crate) fn set(run: &mut ColorLanes, lane: usize, c: Vec3) {
+    [run[0][lane], run[1][lane], run[2][lane]] = c.to_array();
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -253,18 +270,18 @@ mod tests {
     fn deferred_clear_reads_back_as_cleared() {
         let mut fb = Framebuffer::new(70, 3).unwrap();
         let c = Vec3::new(0.25, 0.5, 1.0);
-        fb.color[5] = Vec3::ONE; // stale storage must not show through
+        set(&mut fb.color[0], 5, Vec3::ONE); // stale storage must not show through
         fb.depth[5] = 0.5;
         fb.clear(c);
         assert_eq!(fb.pixel(5, 0), c);
         assert_eq!(fb.depth_at(5, 0), 1.0);
         assert!(fb.to_rows().iter().all(|&p| p == c));
         // A tile a draw touched: depth filled, colour current only where written.
-        let (color, depth) = (&mut fb.color[..TILE_PIXELS], &mut fb.depth[..TILE_PIXELS]);
+        let (color, depth) = (&mut fb.color[..TILE_RUNS], &mut fb.depth[..TILE_PIXELS]);
         Framebuffer::prepare_tile(&mut fb.tiles[0], color, depth, c, false);
         assert_eq!(fb.depth_at(5, 0), 1.0);
         assert_eq!(fb.pixel(5, 0), c, "stale colour of an unwritten pixel");
-        fb.color[1] = Vec3::X;
+        set(&mut fb.color[0], 1, Vec3::X);
         fb.tiles[0].written[0] |= 1 << 1;
         assert_eq!(fb.pixel(1, 0), Vec3::X);
         assert_eq!(fb.pixel(0, 0), c);
@@ -281,9 +298,9 @@ mod tests {
         assert_eq!(fb.to_rgb8(false), img.to_rgb8(false));
         assert_eq!(fb.to_rgb8(true), img.to_rgb8(true));
         // A draw that reads colour back gets the clear colour stored in unwritten pixels.
-        let (color, depth) = (&mut fb.color[..TILE_PIXELS], &mut fb.depth[..TILE_PIXELS]);
+        let (color, depth) = (&mut fb.color[..TILE_RUNS], &mut fb.depth[..TILE_PIXELS]);
         Framebuffer::prepare_tile(&mut fb.tiles[0], color, depth, c, true);
-        assert_eq!((fb.color[1], fb.color[5]), (Vec3::X, c));
+        assert_eq!((get(&fb.color[0], 1), get(&fb.color[0], 5)), (Vec3::X, c));
         assert_eq!(fb.to_rows(), img.pixels);
     }
 }

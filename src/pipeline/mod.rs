@@ -449,7 +449,7 @@ fn raster_pass<S: Shader>(
         &mut fb.color,
         &mut fb.depth,
         &mut fb.tiles,
-        framebuffer::TILE_PIXELS,
+        [framebuffer::TILE_RUNS, framebuffer::TILE_PIXELS],
         |i| front.iter().any(|ch| !ch.bins.lists[i].is_empty()),
         raster::TileScratch::default,
         |scratch, i, color, depth, tile| {

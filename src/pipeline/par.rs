@@ -18,7 +18,7 @@ pub fn map<T: Send, F: Fn(usize) -> T + Sync + Send>(n: usize, f: F) -> Vec<T> {
 }
 
 /// For each `i` with `active(i)`, calls `f(state, i, a_chunk, b_chunk, &mut c[i])` on the
-/// i-th pair of equally sized chunks of `a` and `b` and the i-th item of `c`, with per-worker
+/// i-th chunks of `a` and `b` (of `chunk_a` and `chunk_b` items) and the i-th item of `c`, with per-worker
 /// state: `init()` runs once per worker
 /// (rayon's `map_init`). Only the active chunks are split among the workers, so work that
 /// touches a few chunks still spreads over all threads. Results in increasing `i`.
@@ -26,7 +26,7 @@ pub fn for_each_active_chunk<A, B, C, R, T, P, I, F>(
     a: &mut [A],
     b: &mut [B],
     c: &mut [C],
-    chunk: usize,
+    [chunk_a, chunk_b]: [usize; 2],
     active: P,
     init: I,
     f: F,
@@ -41,8 +41,8 @@ where
     F: Fn(&mut T, usize, &mut [A], &mut [B], &mut C) -> R + Sync + Send,
 {
     let work: Vec<(usize, &mut [A], &mut [B], &mut C)> = a
-        .chunks_mut(chunk)
-        .zip(b.chunks_mut(chunk))
+        .chunks_mut(chunk_a)
+        .zip(b.chunks_mut(chunk_b))
         .zip(c.iter_mut())
         .enumerate()
         .filter(|(i, _)| active(*i))

@@ -8,10 +8,8 @@
 //! depth and varyings are stepped as planes from row to row (`Planes`); a small one's are
 //! computed at every row from its exact edge values (which [`Point::of`] reproduces).
 
-use glam::Vec3;
-
-use super::bin::{classify, Coverage};
-use super::framebuffer::{TILE, TILE_PIXELS};
+use super::bin::Coverage;
+use super::framebuffer::{TILE, TILE_PIXELS, TILE_RUNS};
 use super::setup::{Point, Triangle, HALF, ONE};
 use crate::shading::{ColorLanes, Lanes, Run, Shader, Varyings, LANES, MAX_COMPONENTS};
 
@@ -64,22 +62,25 @@ impl RasterState {
 }
 
 impl Blend {
-    /// Combines the colours `rgb` of the lanes `mask` into the stored `dst`, all eight pixels
-    /// at once for [`Blend::Replace`].
+    /// Combines the colours `rgb` of the lanes `mask` into the stored run `dst`, all eight
+    /// pixels at once for [`Blend::Replace`].
     #[inline(always)]
-    fn apply<A: Isa>(self, isa: A, rgb: &ColorLanes, mask: u8, dst: &mut [Vec3; LANES]) {
+    fn apply<A: Isa>(self, isa: A, rgb: &ColorLanes, mask: u8, dst: &mut ColorLanes) {
         match self {
-            Blend::Replace => isa.store_rgb(
-                rgb.map(|c| isa.load(c)),
-                isa.mask(mask),
-                bytemuck::cast_mut(dst),
-            ),
+            Blend::Replace => {
+                let keep = isa.mask(mask);
+                for (d, c) in dst.iter_mut().zip(rgb) {
+                    *d = keep.select(isa.load(*c), isa.load(*d)).to_array();
+                }
+            }
             Blend::Add => {
                 let mut bits = mask;
                 while bits != 0 {
                     let i = bits.trailing_zeros() as usize;
                     bits &= bits - 1;
-                    dst[i] += Vec3::new(rgb[0][i], rgb[1][i], rgb[2][i]);
+                    for (d, c) in dst.iter_mut().zip(rgb) {
+                        d[i] += c[i];
+                    }
                 }
             }
         }
@@ -88,8 +89,8 @@ impl Blend {
 
 /// One tile's pixels, borrowed for the duration of its rasterization.
 pub struct TileTarget<'a> {
-    /// Colour, 64×64 row-major.
-    pub color: &'a mut [Vec3; TILE_PIXELS],
+    /// Colour, 64×64 row-major in runs of [`LANES`] pixels (see [`super::Framebuffer`]).
+    pub color: &'a mut [ColorLanes; TILE_RUNS],
     /// Depth, 64×64 row-major.
     pub depth: &'a mut [f32; TILE_PIXELS],
     /// Bit `x` of row `y` set once pixel (x, y) has been written (see
@@ -162,8 +163,8 @@ impl<V: Varyings, F: Copy> TileScratch<V, F> {
 impl TileTarget<'_> {
     /// The colours of the run of [`LANES`] pixels from `idx` (a multiple of [`LANES`]).
     #[inline(always)]
-    fn color_run(&mut self, idx: usize) -> &mut [Vec3; LANES] {
-        (&mut self.color[idx..idx + LANES]).try_into().unwrap()
+    fn color_run(&mut self, idx: usize) -> &mut ColorLanes {
+        &mut self.color[(idx / LANES) % TILE_RUNS]
     }
 }
 
@@ -205,6 +206,7 @@ pub fn rasterize<S: Shader, A: Isa>(
     let small = !planar && y1 - y0 < 2 * BLOCK && x1 - x0 < 3 * BLOCK;
     let planes = planar.then(|| Planes::new(isa, tri));
     let deferred = state.defers::<S>() && !(planar && S::CHEAP);
+    let corners = (!small).then(|| BlockCorners::new(&rs));
     // Blocks aligned to the tile grid.
     let mut by = if small {
         y0
@@ -219,12 +221,10 @@ pub fn rasterize<S: Shader, A: Isa>(
         };
         let mut bx = ox + ((x0 - ox) / BLOCK) * BLOCK;
         while bx <= x1 {
-            let (px0, px1) = (bx.max(x0), (bx + BLOCK - 1).min(x1));
             let rect = Rect::new(bx, [x0, x1], [py0, py1]);
-            let coverage = if small {
-                Coverage::Partial
-            } else {
-                classify(tri, px0, py0, px1, py1)
+            let coverage = match &corners {
+                Some(c) => c.classify(tri, bx, by),
+                None => Coverage::Partial,
             };
             let (t, pl) = ((&mut *tile, state, &mut *scratch), planes.as_ref());
             kept += match coverage {
@@ -241,6 +241,47 @@ pub fn rasterize<S: Shader, A: Isa>(
         by = py1 + 1;
     }
     kept
+}
+
+/// Whole-block accept/reject of 8×8 blocks: E_k is linear, so over a block its extremes lie
+/// at two corners, a fixed offset from its value at the first sample.
+struct BlockCorners {
+    /// max over the block of E_k − E_k(first sample), less bias_k.
+    hi: [i64; 3],
+    /// min over the block of E_k − E_k(first sample), less bias_k.
+    lo: [i64; 3],
+}
+
+impl BlockCorners {
+    #[inline(always)]
+    fn new<A: Isa>(rs: &RowSteps<A>) -> Self {
+        let span = (BLOCK - 1) as i64;
+        let d = |k: usize| [rs.steps[k] * span, rs.row_steps[k] * span];
+        BlockCorners {
+            hi: std::array::from_fn(|k| d(k)[0].max(0) + d(k)[1].max(0) - rs.bias[k]),
+            lo: std::array::from_fn(|k| d(k)[0].min(0) + d(k)[1].min(0) - rs.bias[k]),
+        }
+    }
+
+    /// Whether the 8×8 block with first pixel (bx, by) lies outside an edge, inside all
+    /// three, or across one (a conservative answer for the part inside the bounding box).
+    #[inline(always)]
+    fn classify<V, F>(&self, tri: &Triangle<V, F>, bx: i32, by: i32) -> Coverage {
+        let (sx, sy) = (bx as i64 * ONE + HALF, by as i64 * ONE + HALF);
+        let mut inside = true;
+        for (k, e) in tri.edges.iter().enumerate() {
+            let e0 = e.eval(sx, sy);
+            if e0 + self.hi[k] < 0 {
+                return Coverage::Outside;
+            }
+            inside &= e0 + self.lo[k] >= 0;
+        }
+        if inside {
+            Coverage::Inside
+        } else {
+            Coverage::Partial
+        }
+    }
 }
 
 /// One block through [`plane_block`] (with `planes`) or [`block`], `DEFER` as `deferred`.
@@ -351,10 +392,12 @@ const MAX_STEPPED: i64 = 1 << 26;
 /// 1991, relative to vertex 0 so that a constant varying stays exact). A block row then
 /// costs one addition per plane, one division, and a product and a sum per component.
 struct Planes<A: Isa> {
-    /// v_0c, and (v_kc − v_0c) / w_k for k = 1, 2: the coefficients of the N_c planes.
-    coef: [[f32; 3]; MAX_COMPONENTS],
-    /// ∂N_c/∂y per pixel row.
-    dn: [f32; MAX_COMPONENTS],
+    /// (v_kc − v_0c) / w_k for k = 1, 2: the coefficients of the N_c planes.
+    coef: [[f32; 2]; MAX_COMPONENTS],
+    /// v_0c in every lane.
+    v0: [A::F; MAX_COMPONENTS],
+    /// ∂N_c/∂y per pixel row, in every lane.
+    dn: [A::F; MAX_COMPONENTS],
     /// ∂z/∂y and ∂Q/∂y per pixel row.
     dz: A::F,
     dq: A::F,
@@ -371,19 +414,22 @@ impl<A: Isa> Planes<A> {
         // ∂l_k/∂y = (∂E_k/∂y)/(2·area) per pixel row.
         let dly: [f32; 3] = tri.edges.map(|e| (e.b as i64 * ONE) as f32 * tri.inv_area);
         let plane = |c: [f32; 3]| dly[0] * c[0] + dly[1] * c[1] + dly[2] * c[2];
-        let mut coef = [[0.0; 3]; MAX_COMPONENTS];
-        let mut dn = [0.0; MAX_COMPONENTS];
+        let mut coef = [[0.0; 2]; MAX_COMPONENTS];
+        let mut v0 = [isa.splat(0.0); MAX_COMPONENTS];
+        let mut dn = [isa.splat(0.0); MAX_COMPONENTS];
         for c in 0..V::COMPONENTS {
             let v = tri.var.each_ref().map(|v| v.component(c));
             let rel = |k: usize| (v[k] - v[0]) * tri.inv_w[k];
-            coef[c] = [v[0], rel(1), rel(2)];
-            dn[c] = dly[1] * coef[c][1] + dly[2] * coef[c][2];
+            coef[c] = [rel(1), rel(2)];
+            v0[c] = isa.splat(v[0]);
+            dn[c] = isa.splat(dly[1] * coef[c][0] + dly[2] * coef[c][1]);
         }
         let stepped = tri.edges.iter().all(|e| {
             (e.a as i64 * ONE).abs() < MAX_STEPPED && (e.b as i64 * ONE).abs() < MAX_STEPPED
         });
         Planes {
             coef,
+            v0,
             dn,
             dz: isa.splat(plane(tri.z)),
             dq: isa.splat(plane(tri.inv_w)),
@@ -419,7 +465,7 @@ fn plane_block<S: Shader, A: Isa, const FULL: bool, const DEFER: bool>(
     let mut qs = q[0] + q[1] + q[2];
     let mut nc = [isa.splat(0.0); MAX_COMPONENTS];
     for (nc, v) in nc.iter_mut().zip(&pl.coef).take(n) {
-        *nc = l[1] * isa.splat(v[1]) + l[2] * isa.splat(v[2]);
+        *nc = l[1] * isa.splat(v[0]) + l[2] * isa.splat(v[1]);
     }
     // E_k − bias_k + lane·step_k in i32 lanes; clamping the first row's value to ±2³⁰
     // keeps every sign over the block, which moves E by less than 2³⁰ (`MAX_STEPPED`).
@@ -455,7 +501,7 @@ fn plane_block<S: Shader, A: Isa, const FULL: bool, const DEFER: bool>(
             let s = isa.splat(1.0) / qs;
             let mut comps = [[0.0; LANES]; MAX_COMPONENTS];
             for c in 0..n {
-                comps[c] = (isa.splat(pl.coef[c][0]) + nc[c] * s).to_array();
+                comps[c] = (pl.v0[c] + nc[c] * s).to_array();
             }
             let at = [y, col];
             emit::<S, A, DEFER>(
@@ -478,8 +524,8 @@ fn plane_block<S: Shader, A: Isa, const FULL: bool, const DEFER: bool>(
         ];
         z += pl.dz;
         qs += pl.dq;
-        for (nc, dn) in nc.iter_mut().zip(pl.dn).take(n) {
-            *nc += isa.splat(dn);
+        for (nc, dn) in nc.iter_mut().zip(&pl.dn).take(n) {
+            *nc += *dn;
         }
     }
     kept

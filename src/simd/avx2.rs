@@ -113,33 +113,6 @@ impl Isa for Avx2 {
         let bit = self.load_i([1, 2, 4, 8, 16, 32, 64, 128]);
         (self.splat_i(bits as i32) & bit).simd_eq(bit)
     }
-    #[inline(always)]
-    fn store_rgb(self, [r, g, b]: [F; 3], keep: M, out: &mut [f32; 24]) {
-        // Output vector j holds pixels 8j/3 ..: one lane permutation per j gathers, for every
-        // channel (and the mask), the pixel each output lane needs; blends then pick the
-        // channel of the lane (lane l of the 24 is channel l mod 3).
-        let out: &mut [[f32; 8]; 3] = bytemuck::cast_mut(out);
-        let perms = [
-            [0, 0, 0, 1, 1, 1, 2, 2],
-            [2, 3, 3, 3, 4, 4, 4, 5],
-            [5, 5, 6, 6, 6, 7, 7, 7],
-        ];
-        for (j, (dst, perm)) in out.iter_mut().zip(perms).enumerate() {
-            let idx = self.load_i(perm).0;
-            avx!({
-                let p = |v: __m256| _mm256_permutevar8x32_ps(v, idx);
-                let (pr, pg, pb, pm) = (p(r.0), p(g.0), p(b.0), p(keep.0));
-                // Channel of lane l is (8j + l) mod 3: blend masks per j (bit l = lane l).
-                let v = match j {
-                    0 => _mm256_blend_ps::<0b0010_0100>(_mm256_blend_ps::<0b1001_0010>(pr, pg), pb),
-                    1 => _mm256_blend_ps::<0b0100_1001>(_mm256_blend_ps::<0b0010_0100>(pr, pg), pb),
-                    _ => _mm256_blend_ps::<0b1001_0010>(_mm256_blend_ps::<0b0100_1001>(pr, pg), pb),
-                };
-                let old: __m256 = bytemuck::cast(*dst);
-                *dst = bytemuck::cast(_mm256_blendv_ps(old, v, pm));
-            });
-        }
-    }
 }
 
 macro_rules! binop {

@@ -45,21 +45,6 @@ pub trait Isa: Copy + Send + Sync + 'static {
     fn load_i(self, a: [i32; 8]) -> Self::I;
     /// Lane `i` true where bit `i` of `bits` is set.
     fn mask(self, bits: u8) -> Self::M;
-    /// Interleaves three channels into eight RGB pixels, `out[3i + c] = rgb[c][i]`, for the
-    /// lanes `i` where `keep` is true; the other pixels keep their values. (The tile stores
-    /// colour pixel by pixel; shaders compute it channel by channel.)
-    #[inline(always)]
-    fn store_rgb(self, rgb: [Self::F; 3], keep: Self::M, out: &mut [f32; 24]) {
-        let c = rgb.map(|v| v.to_array());
-        let bits = keep.to_bitmask();
-        for i in 0..8 {
-            // Branch-free select per pixel.
-            let k = bits >> i & 1 != 0;
-            for ch in 0..3 {
-                out[3 * i + ch] = if k { c[ch][i] } else { out[3 * i + ch] };
-            }
-        }
-    }
 }
 
 /// Operations on eight `f32` lanes; comparisons give a [`Mask`].
@@ -259,9 +244,6 @@ mod tests {
                     for v in f {
                         out.extend(v.to_array().map(f32::to_bits));
                     }
-                    let mut px: [f32; 24] = std::array::from_fn(|i| i as f32);
-                    isa.store_rgb([a, b, a * b], m, &mut px);
-                    out.extend(px.map(f32::to_bits));
                     out.extend(
                         a.clamp(isa.splat(-2e9), isa.splat(2e9))
                             .to_i32()
@@ -321,11 +303,6 @@ mod tests {
             t.to_i32(),
             [2, -2, 0, 0, 1_000_000_000, -1_000_000_000, 8388609, 0]
         );
-        let mut px = [-1.0f32; 24];
-        Base.store_rgb([fa, fb, fa], Base.mask(0b0000_0110), &mut px);
-        let mut want = [-1.0f32; 24];
-        want[3..9].copy_from_slice(&[-0.0, 0.0, -0.0, f32::NAN, 1.0, f32::NAN]);
-        assert_eq!(px.map(f32::to_bits), want.map(f32::to_bits));
     }
 
     #[test]
