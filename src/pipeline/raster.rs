@@ -295,6 +295,50 @@ fn any_block<S: Shader, A: Isa, const FULL: bool>(
     deferred: bool,
     planes: Option<&Planes<A>>,
 ) -> u64 {
+    let (tile, state, scratch) = t;
+    // The usual state as a constant, so that its copy of the block loops has no per-row
+    // tests of depth test, depth write and blend (the raster never reads `cull`).
+    const USUAL: RasterState = RasterState {
+        cull: super::CullMode::Back,
+        depth_test: true,
+        depth_write: true,
+        blend: Blend::Replace,
+    };
+    // Not a closure: it would not inherit the instruction-set clone's target features.
+    if state.depth_test && state.depth_write && state.blend == Blend::Replace {
+        block_of::<S, A, FULL>(
+            shader,
+            tri,
+            (tile, &USUAL, scratch),
+            rs,
+            rect,
+            deferred,
+            planes,
+        )
+    } else {
+        block_of::<S, A, FULL>(
+            shader,
+            tri,
+            (tile, state, scratch),
+            rs,
+            rect,
+            deferred,
+            planes,
+        )
+    }
+}
+
+/// [`any_block`]'s dispatch on `deferred` and `planes`.
+#[inline(always)]
+fn block_of<S: Shader, A: Isa, const FULL: bool>(
+    shader: &S,
+    tri: &Triangle<S::Varyings, S::Face>,
+    t: Target<'_, '_, S>,
+    rs: &RowSteps<A>,
+    rect: Rect,
+    deferred: bool,
+    planes: Option<&Planes<A>>,
+) -> u64 {
     match (deferred, planes) {
         (true, Some(pl)) => plane_block::<S, A, FULL, true>(shader, tri, t, rs, pl, rect),
         (false, Some(pl)) => plane_block::<S, A, FULL, false>(shader, tri, t, rs, pl, rect),
