@@ -200,10 +200,11 @@ pub fn rasterize<S: Shader, A: Isa>(
     // blocks, without classifying 8×8 blocks first (measured on the bunny's raster stage:
     // boxes up to 8×16 gain ~7 %, 16×24 a few % more, larger no more).
     //
-    // A large triangle (its whole box beyond that size, in any tile) has its interpolants
-    // stepped from row to row as planes instead ([`Planes`]): far fewer operations a row.
+    // A large triangle (its whole box beyond that size; judged on the whole box, so that its
+    // pixels are computed alike in every tile) is walked block by block and has its
+    // interpolants stepped from row to row as planes ([`Planes`]): far fewer operations a row.
     let planar = tri.max[1] - tri.min[1] >= 2 * BLOCK || tri.max[0] - tri.min[0] >= 3 * BLOCK;
-    let small = !planar && y1 - y0 < 2 * BLOCK && x1 - x0 < 3 * BLOCK;
+    let small = !planar;
     let planes = planar.then(|| Planes::new(isa, tri));
     let deferred = state.defers::<S>() && !(planar && S::CHEAP);
     let corners = (!small).then(|| BlockCorners::new(&rs));
@@ -220,12 +221,22 @@ pub fn rasterize<S: Shader, A: Isa>(
             (by.max(y0), (by + BLOCK - 1).min(y1))
         };
         let mut bx = ox + ((x0 - ox) / BLOCK) * BLOCK;
+        // E_k at the block's first sample (row py0), stepped exactly from block to block.
+        // Classified from there as an 8×8 block, which holds the rows py0..=py1.
+        let sx = bx as i64 * ONE + HALF;
+        let mut ef = match corners {
+            Some(_) => tri.edges.map(|e| e.eval(sx, py0 as i64 * ONE + HALF)),
+            None => [0; 3],
+        };
         while bx <= x1 {
-            let rect = Rect::new(bx, [x0, x1], [py0, py1]);
+            let rect = Rect::new(bx, [x0, x1], [py0, py1], ef);
             let coverage = match &corners {
-                Some(c) => c.classify(tri, bx, by),
+                Some(c) => c.classify(ef),
                 None => Coverage::Partial,
             };
+            if corners.is_some() {
+                ef = std::array::from_fn(|k| ef[k] + rs.steps[k] * BLOCK as i64);
+            }
             let (t, pl) = ((&mut *tile, state, &mut *scratch), planes.as_ref());
             kept += match coverage {
                 Coverage::Outside => 0,
@@ -263,14 +274,13 @@ impl BlockCorners {
         }
     }
 
-    /// Whether the 8×8 block with first pixel (bx, by) lies outside an edge, inside all
-    /// three, or across one (a conservative answer for the part inside the bounding box).
+    /// Whether the 8×8 block whose first sample has edge values `e0` lies outside an edge,
+    /// inside all three, or across one (a conservative answer for the part inside the
+    /// bounding box).
     #[inline(always)]
-    fn classify<V, F>(&self, tri: &Triangle<V, F>, bx: i32, by: i32) -> Coverage {
-        let (sx, sy) = (bx as i64 * ONE + HALF, by as i64 * ONE + HALF);
+    fn classify(&self, e0: [i64; 3]) -> Coverage {
         let mut inside = true;
-        for (k, e) in tri.edges.iter().enumerate() {
-            let e0 = e.eval(sx, sy);
+        for (k, e0) in e0.into_iter().enumerate() {
             if e0 + self.hi[k] < 0 {
                 return Coverage::Outside;
             }
@@ -404,12 +414,15 @@ struct Rect {
     rows: [i32; 2],
     /// Lanes (columns `bx + i`) inside the bounding box.
     lanes: u8,
+    /// E_k at the sample (bx, rows[0]), for a block of a large triangle (else unused).
+    e0: [i64; 3],
 }
 
 impl Rect {
-    /// The block column from `bx` over the rows `rows`, limited to the columns `x0..=x1`.
+    /// The block column from `bx` over the rows `rows`, limited to the columns `x0..=x1`,
+    /// whose first sample has edge values `e0`.
     #[inline(always)]
-    fn new(bx: i32, [x0, x1]: [i32; 2], rows: [i32; 2]) -> Rect {
+    fn new(bx: i32, [x0, x1]: [i32; 2], rows: [i32; 2], e0: [i64; 3]) -> Rect {
         let (px0, px1) = (bx.max(x0), (bx + BLOCK - 1).min(x1));
         // Lanes px0 − bx ..= px1 − bx of each block row lie inside the bounding box.
         let lanes = (0xFFu32 << (px0 - bx)) & (0xFFu32 >> (BLOCK - 1 - (px1 - bx)));
@@ -417,6 +430,7 @@ impl Rect {
             bx,
             rows,
             lanes: lanes as u8,
+            e0,
         }
     }
 }
@@ -498,9 +512,7 @@ fn plane_block<S: Shader, A: Isa, const FULL: bool, const DEFER: bool>(
     let isa = rs.isa;
     let n = S::Varyings::COMPONENTS;
     let sx = rect.bx as i64 * ONE + HALF;
-    let first = tri
-        .edges
-        .map(|e| e.eval(sx, rect.rows[0] as i64 * ONE + HALF));
+    let first = rect.e0;
     // The planes at the block's first row, from its exact edge values as in `block`.
     let l: [A::F; 3] =
         std::array::from_fn(|k| isa.splat(first[k] as f32 * tri.inv_area) + rs.dl[k]);
@@ -605,7 +617,6 @@ fn block<S: Shader, A: Isa, const FULL: bool, const DEFER: bool>(
     rect: Rect,
 ) -> u64 {
     let [ox, oy] = tile.origin;
-    let sx = rect.bx as i64 * ONE + HALF;
     let RowSteps {
         isa,
         steps: _,
@@ -618,6 +629,7 @@ fn block<S: Shader, A: Isa, const FULL: bool, const DEFER: bool>(
     } = *rs;
     let mut kept = 0;
     // E_i at the row's first sample, stepped exactly (integers) from row to row.
+    let sx = rect.bx as i64 * ONE + HALF;
     let mut next = tri
         .edges
         .map(|e| e.eval(sx, rect.rows[0] as i64 * ONE + HALF));
