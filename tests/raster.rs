@@ -513,6 +513,19 @@ impl<const D: bool, const C: bool> Shader for Soup<'_, D, C> {
     }
 }
 
+/// The soup's `n / 3` separate triangles (vertices 3t, 3t+1, 3t+2) and a state that draws
+/// both windings.
+fn soup_draw(n: usize) -> (Vec<[u32; 3]>, RasterState) {
+    let tris = (0..n as u32 / 3)
+        .map(|t| [3 * t, 3 * t + 1, 3 * t + 2])
+        .collect();
+    let state = RasterState {
+        cull: CullMode::None,
+        ..RasterState::default()
+    };
+    (tris, state)
+}
+
 /// Shading each fragment as it passes the depth test gives the same pixels as shading each
 /// pixel's nearest fragment after the tile is resolved, and as doing the one for large
 /// triangles and the other for small ones in the same tiles ([`Shader::CHEAP`]); over two
@@ -540,13 +553,7 @@ fn immediate_and_deferred_shading_give_the_same_pixels() {
     }
     let n = clip.len();
     let color: Vec<Vec3> = (0..n).map(|_| Vec3::new(f(), f(), f()).abs()).collect();
-    let tris: Vec<[u32; 3]> = (0..n as u32 / 3)
-        .map(|t| [3 * t, 3 * t + 1, 3 * t + 2])
-        .collect();
-    let state = RasterState {
-        cull: CullMode::None,
-        ..RasterState::default()
-    };
+    let (tris, state) = soup_draw(n);
     let clear = Vec3::new(0.1, 0.2, 0.3);
     let mut images = Vec::new();
     for mode in 0..3 {
@@ -620,13 +627,7 @@ fn constant_varyings_stay_exact_under_perspective() {
     let color: Vec<Vec3> = (0..n)
         .map(|i| Vec3::new(0.1 + (i / 3) as f32 * 0.013, 0.7, 1.0 / 3.0))
         .collect();
-    let tris: Vec<[u32; 3]> = (0..n as u32 / 3)
-        .map(|t| [3 * t, 3 * t + 1, 3 * t + 2])
-        .collect();
-    let state = RasterState {
-        cull: CullMode::None,
-        ..RasterState::default()
-    };
+    let (tris, state) = soup_draw(n);
     let want: Vec<Vec3> = color
         .iter()
         .step_by(3)

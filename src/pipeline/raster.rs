@@ -204,21 +204,20 @@ pub fn rasterize<S: Shader, A: Isa>(
     // pixels are computed alike in every tile) is walked block by block and has its
     // interpolants stepped from row to row as planes ([`Planes`]): far fewer operations a row.
     let planar = tri.max[1] - tri.min[1] >= 2 * BLOCK || tri.max[0] - tri.min[0] >= 3 * BLOCK;
-    let small = !planar;
     let planes = planar.then(|| Planes::new(isa, tri));
     let deferred = state.defers::<S>() && !(planar && S::CHEAP);
-    let corners = (!small).then(|| BlockCorners::new(&rs));
+    let corners = planar.then(|| BlockCorners::new(&rs));
     // Blocks aligned to the tile grid.
-    let mut by = if small {
-        y0
-    } else {
+    let mut by = if planar {
         oy + ((y0 - oy) / BLOCK) * BLOCK
+    } else {
+        y0
     };
     while by <= y1 {
-        let (py0, py1) = if small {
-            (y0, y1)
-        } else {
+        let (py0, py1) = if planar {
             (by.max(y0), (by + BLOCK - 1).min(y1))
+        } else {
+            (y0, y1)
         };
         let mut bx = ox + ((x0 - ox) / BLOCK) * BLOCK;
         // E_k at the block's first sample (row py0), stepped exactly from block to block.
