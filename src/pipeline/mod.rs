@@ -333,30 +333,32 @@ pub fn draw_ranged<S: Shader>(
     // shared by many chunks of triangles, and computing them up front costs less.
     let whole = ranges.whole();
     let eager = whole || !S::VARYINGS_ON_DEMAND;
-    if whole {
-        let t0 = Instant::now();
-        vertex::run(shader, 0..vertex_count, width, height, eager, verts);
-        stats.vertex_ms += ms(t0, Instant::now());
-    }
-    for (g, range) in ranges.ranges.iter().enumerate() {
-        let seg = &indices[g * SEGMENT..((g + 1) * SEGMENT).min(indices.len())];
-        let t0 = Instant::now();
-        if !whole {
-            vertex::run(shader, range.clone(), width, height, eager, verts);
+    par::keep_awake(|| {
+        if whole {
+            let t0 = Instant::now();
+            vertex::run(shader, 0..vertex_count, width, height, eager, verts);
+            stats.vertex_ms += ms(t0, Instant::now());
         }
-        let t1 = Instant::now();
-        let front = front_pass(shader, verts, seg, fb, state, front);
-        let t2 = Instant::now();
-        raster_pass(shader, front, fb, state, &mut stats);
-        let t3 = Instant::now();
-        for ch in front {
-            stats.culled += ch.culled;
-            stats.clipped += ch.clipped;
+        for (g, range) in ranges.ranges.iter().enumerate() {
+            let seg = &indices[g * SEGMENT..((g + 1) * SEGMENT).min(indices.len())];
+            let t0 = Instant::now();
+            if !whole {
+                vertex::run(shader, range.clone(), width, height, eager, verts);
+            }
+            let t1 = Instant::now();
+            let front = front_pass(shader, verts, seg, fb, state, front);
+            let t2 = Instant::now();
+            raster_pass(shader, front, fb, state, &mut stats);
+            let t3 = Instant::now();
+            for ch in front {
+                stats.culled += ch.culled;
+                stats.clipped += ch.clipped;
+            }
+            stats.vertex_ms += ms(t0, t1);
+            stats.setup_ms += ms(t1, t2);
+            stats.raster_ms += ms(t2, t3);
         }
-        stats.vertex_ms += ms(t0, t1);
-        stats.setup_ms += ms(t1, t2);
-        stats.raster_ms += ms(t2, t3);
-    }
+    });
     stats
 }
 
