@@ -111,7 +111,7 @@ pub fn for_each_mut<T: Send, F: Fn(usize, &mut T) + Sync + Send>(items: &mut [T]
 /// A polling worker runs other jobs on top of its poll, and a job that waits may pick up the
 /// next draw's poll: polling there could wait for the very job beneath it. So a poll started
 /// on a thread that is already polling hands its flag to that poll and returns, and a poll
-/// that finds no work for [`IDLE_POLL`] returns anyway (a rare race could still nest one
+/// that finds no work for 100 µs returns anyway (a rare race could still nest one
 /// under a job of its own draw; this bounds the cost to that delay instead of a deadlock).
 pub fn keep_awake<R>(f: impl FnOnce() -> R) -> R {
     #[cfg(feature = "parallel")]
