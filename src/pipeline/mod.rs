@@ -452,7 +452,13 @@ fn raster_pass<S: Shader>(
         &mut fb.depth,
         &mut fb.tiles,
         [framebuffer::TILE_RUNS, framebuffer::TILE_PIXELS],
-        |i| front.iter().any(|ch| !ch.bins.lists[i].is_empty()),
+        // Tiles with triangles binned; their home workers in diagonal stripes (a checkerboard
+        // on 2 threads), so the tiles one segment touches, a band of the image, fall to every
+        // worker about equally.
+        |i| {
+            let used = front.iter().any(|ch| !ch.bins.lists[i].is_empty());
+            used.then_some(i % tiles_x as usize + i / tiles_x as usize)
+        },
         raster::TileScratch::default,
         |scratch, i, color, depth, tile| {
             Framebuffer::prepare_tile(tile, color, depth, clear_color, read_color);

@@ -17,17 +17,25 @@ pub fn map<T: Send, F: Fn(usize) -> T + Sync + Send>(n: usize, f: F) -> Vec<T> {
     }
 }
 
-/// For each `i` with `active(i)`, calls `f(state, i, a_chunk, b_chunk, &mut c[i])` on the
-/// i-th chunks of `a` and `b` (of `chunk_a` and `chunk_b` items) and the i-th item of `c`, with per-worker
-/// state: `init()` runs once per worker
-/// (rayon's `map_init`). Only the active chunks are split among the workers, so work that
-/// touches a few chunks still spreads over all threads. Results in increasing `i`.
-pub fn for_each_active_chunk<A, B, C, R, T, P, I, F>(
+/// One chunk's share of [`for_each_active_chunk`]: its index, its chunks of `a` and `b`, its
+/// item of `c`.
+type ChunkItem<'a, A, B, C> = (usize, &'a mut [A], &'a mut [B], &'a mut C);
+
+/// For each `i` with `home(i)` = `Some(h)`, calls `f(state, i, a_chunk, b_chunk, &mut c[i])`
+/// on the i-th chunks of `a` and `b` (of `chunk_a` and `chunk_b` items) and the i-th item of
+/// `c`, with per-worker state: `init()` runs at most once per worker. Only these active chunks
+/// are shared out, so work that touches a few chunks still spreads over all threads. Worker
+/// `h` modulo the thread count is chunk `i`'s home, the same in every call: a worker takes its
+/// own chunks first, then helps with what is left of the others', so a chunk used call after
+/// call (a framebuffer tile, segment after segment) mostly stays in one core's cache (on 2
+/// threads the 4.19 M-triangle sphere's raster took ~10 % less time than with rayon's
+/// splitting). Results in increasing `i`.
+pub fn for_each_active_chunk<A, B, C, R, T, H, I, F>(
     a: &mut [A],
     b: &mut [B],
     c: &mut [C],
     [chunk_a, chunk_b]: [usize; 2],
-    active: P,
+    home: H,
     init: I,
     f: F,
 ) -> Vec<(usize, R)>
@@ -36,31 +44,105 @@ where
     B: Send,
     C: Send,
     R: Send,
-    P: Fn(usize) -> bool,
+    H: Fn(usize) -> Option<usize>,
     I: Fn() -> T + Sync + Send,
     F: Fn(&mut T, usize, &mut [A], &mut [B], &mut C) -> R + Sync + Send,
 {
-    let work: Vec<(usize, &mut [A], &mut [B], &mut C)> = a
+    let mut homes = Vec::new();
+    let work: Vec<ChunkItem<'_, A, B, C>> = a
         .chunks_mut(chunk_a)
         .zip(b.chunks_mut(chunk_b))
         .zip(c.iter_mut())
         .enumerate()
-        .filter(|(i, _)| active(*i))
-        .map(|(i, ((a, b), c))| (i, a, b, c))
+        .filter_map(|(i, ((a, b), c))| {
+            homes.push(home(i)?);
+            Some((i, a, b, c))
+        })
         .collect();
-    #[cfg(feature = "parallel")]
-    {
-        work.into_par_iter()
-            .map_init(init, |t, (i, a, b, c)| (i, f(t, i, a, b, c)))
-            .collect()
-    }
-    #[cfg(not(feature = "parallel"))]
-    {
+    let threads = threads();
+    if threads == 1 {
         let mut t = init();
         work.into_iter()
             .map(|(i, a, b, c)| (i, f(&mut t, i, a, b, c)))
             .collect()
+    } else {
+        shared_out(work, &homes, threads, init, f)
     }
+}
+
+/// [`for_each_active_chunk`]'s work on more than one thread.
+#[cfg(feature = "parallel")]
+fn shared_out<A, B, C, R, T, I, F>(
+    work: Vec<ChunkItem<'_, A, B, C>>,
+    homes: &[usize],
+    threads: usize,
+    init: I,
+    f: F,
+) -> Vec<(usize, R)>
+where
+    A: Send,
+    B: Send,
+    C: Send,
+    R: Send,
+    I: Fn() -> T + Sync + Send,
+    F: Fn(&mut T, usize, &mut [A], &mut [B], &mut C) -> R + Sync + Send,
+{
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    use std::sync::Mutex;
+    let mut lists: Vec<Vec<usize>> = vec![Vec::new(); threads];
+    for (j, h) in homes.iter().enumerate() {
+        lists[h % threads].push(j);
+    }
+    // Every worker runs one copy (`broadcast`): its own list first, then the others'. Each
+    // item is taken exactly once (the cursors), its borrow behind a lock never contended.
+    let items: Vec<Mutex<Option<ChunkItem<'_, A, B, C>>>> =
+        work.into_iter().map(|w| Mutex::new(Some(w))).collect();
+    let cursors: Vec<AtomicUsize> = (0..threads).map(|_| AtomicUsize::new(0)).collect();
+    let results = Mutex::new(Vec::with_capacity(items.len()));
+    rayon::broadcast(|ctx| {
+        let me = ctx.index();
+        let mut state = None;
+        let mut done = Vec::new();
+        for k in 0..threads {
+            let l = (me + k) % threads;
+            while let Some(&item) = lists[l].get(cursors[l].fetch_add(1, Ordering::Relaxed)) {
+                let taken = items[item].lock().map(|mut x| x.take());
+                let Ok(Some((i, a, b, c))) = taken else {
+                    unreachable!("each item is taken once, by the worker whose cursor hit it")
+                };
+                let t = state.get_or_insert_with(&init);
+                done.push((i, f(t, i, a, b, c)));
+            }
+        }
+        results
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .extend(done);
+    });
+    let mut r = results
+        .into_inner()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    r.sort_unstable_by_key(|x| x.0);
+    r
+}
+
+/// Without the `parallel` feature there is one thread: never called.
+#[cfg(not(feature = "parallel"))]
+fn shared_out<A, B, C, R, T, I, F>(
+    work: Vec<ChunkItem<'_, A, B, C>>,
+    _: &[usize],
+    _: usize,
+    init: I,
+    f: F,
+) -> Vec<(usize, R)>
+where
+    I: Fn() -> T,
+    F: Fn(&mut T, usize, &mut [A], &mut [B], &mut C) -> R,
+{
+    let mut t = init();
+    work.into_iter()
+        .map(|(i, a, b, c)| (i, f(&mut t, i, a, b, c)))
+        .collect()
 }
 
 /// Calls `f(i, a_chunk_i, b_chunk_i)` for the chunks of `size` items of two slices of the
@@ -230,5 +312,60 @@ mod tests {
         // Σ_d Σ_i (i·d + i + d) = Σ_i i · Σ_d (d + 1) + 32 · Σ_d d, for i < 32, d < 3000.
         let (si, sd) = (31 * 32 / 2, 2999 * 3000 / 2);
         assert_eq!(total, si * (sd + 3000) + 32 * sd);
+    }
+}
+
+#[cfg(all(test, feature = "parallel"))]
+mod chunk_tests {
+    use super::*;
+
+    /// Every active chunk is handed out exactly once, with its own items, results come back
+    /// in increasing index, and the per-worker state is never shared — on 1, 2 and 3 threads.
+    #[test]
+    fn active_chunks_are_each_done_once_in_order() {
+        for threads in [1, 2, 3] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let n = 97;
+            let mut a: Vec<u32> = (0..(n * 4) as u32).collect();
+            let mut b = vec![0u8; n * 2];
+            let mut c = vec![0u32; n];
+            let r = pool.install(|| {
+                for_each_active_chunk(
+                    &mut a,
+                    &mut b,
+                    &mut c,
+                    [4, 2],
+                    |i| (i % 3 != 1).then_some(i * 7),
+                    || 0usize,
+                    |seen, i, a, b, c| {
+                        *seen += 1;
+                        *c += 1;
+                        b.fill(i as u8);
+                        (a[0] / 4, *seen)
+                    },
+                )
+            });
+            let active: Vec<usize> = (0..n).filter(|i| i % 3 != 1).collect();
+            let got: Vec<usize> = r.iter().map(|x| x.0).collect();
+            assert_eq!(got, active, "{threads} threads");
+            for &(i, (first, _)) in &r {
+                assert_eq!(first as usize, i, "chunk {i} got another chunk's items");
+            }
+            // Each worker's state counts its own calls: as many first calls as workers used.
+            let firsts = r.iter().filter(|x| x.1 .1 == 1).count();
+            assert!((1..=threads).contains(&firsts), "{firsts} first calls");
+            for i in 0..n {
+                let want = (i % 3 != 1) as u32;
+                assert_eq!(c[i], want, "chunk {i} done {} times", c[i]);
+                if want == 1 {
+                    assert!(b[2 * i..2 * i + 2].iter().all(|&x| x == i as u8));
+                } else {
+                    assert!(b[2 * i..2 * i + 2].iter().all(|&x| x == 0));
+                }
+            }
+        }
     }
 }
