@@ -59,33 +59,30 @@ where
             Some((i, a, b, c))
         })
         .collect();
-    let threads = threads();
-    if threads == 1 {
-        let mut t = init();
-        work.into_iter()
-            .map(|(i, a, b, c)| (i, f(&mut t, i, a, b, c)))
-            .collect()
-    } else {
-        shared_out(work, &homes, threads, init, f)
+    #[cfg(feature = "parallel")]
+    if threads() > 1 {
+        return shared_out(work, &homes, threads(), init, f);
     }
+    let mut t = init();
+    work.into_iter()
+        .map(|(i, a, b, c)| (i, f(&mut t, i, a, b, c)))
+        .collect()
 }
 
 /// [`for_each_active_chunk`]'s work on more than one thread.
 #[cfg(feature = "parallel")]
-fn shared_out<A, B, C, R, T, I, F>(
+fn shared_out<A, B, C, R, T>(
     work: Vec<ChunkItem<'_, A, B, C>>,
     homes: &[usize],
     threads: usize,
-    init: I,
-    f: F,
+    init: impl Fn() -> T + Sync,
+    f: impl Fn(&mut T, usize, &mut [A], &mut [B], &mut C) -> R + Sync,
 ) -> Vec<(usize, R)>
 where
     A: Send,
     B: Send,
     C: Send,
     R: Send,
-    I: Fn() -> T + Sync + Send,
-    F: Fn(&mut T, usize, &mut [A], &mut [B], &mut C) -> R + Sync + Send,
 {
     use std::sync::atomic::{AtomicUsize, Ordering};
     use std::sync::Mutex;
@@ -124,25 +121,6 @@ where
         .unwrap_or_else(std::sync::PoisonError::into_inner);
     r.sort_unstable_by_key(|x| x.0);
     r
-}
-
-/// Without the `parallel` feature there is one thread: never called.
-#[cfg(not(feature = "parallel"))]
-fn shared_out<A, B, C, R, T, I, F>(
-    work: Vec<ChunkItem<'_, A, B, C>>,
-    _: &[usize],
-    _: usize,
-    init: I,
-    f: F,
-) -> Vec<(usize, R)>
-where
-    I: Fn() -> T,
-    F: Fn(&mut T, usize, &mut [A], &mut [B], &mut C) -> R,
-{
-    let mut t = init();
-    work.into_iter()
-        .map(|(i, a, b, c)| (i, f(&mut t, i, a, b, c)))
-        .collect()
 }
 
 /// Calls `f(i, a_chunk_i, b_chunk_i)` for the chunks of `size` items of two slices of the
