@@ -175,9 +175,9 @@ pub fn for_each_mut<T: Send, F: Fn(usize, &mut T) + Sync + Send>(items: &mut [T]
 /// under a job of its own draw; this bounds the cost to that delay instead of a deadlock).
 pub fn keep_awake<R>(f: impl FnOnce() -> R) -> R {
     #[cfg(feature = "parallel")]
-    if rayon::current_num_threads() > 1 {
+    if threads() > 1 {
         use std::sync::atomic::Ordering;
-        let done = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let done: Flag = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
         let caller = rayon::current_thread_index();
         let flag = done.clone();
         rayon::spawn_broadcast(move |ctx| {
@@ -187,7 +187,7 @@ pub fn keep_awake<R>(f: impl FnOnce() -> R) -> R {
             }
         });
         // Released even if `f` panics, so no worker polls on.
-        struct Release(std::sync::Arc<std::sync::atomic::AtomicBool>);
+        struct Release(Flag);
         impl Drop for Release {
             fn drop(&mut self) {
                 self.0.store(true, Ordering::Release);

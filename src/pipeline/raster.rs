@@ -223,19 +223,21 @@ pub fn rasterize<S: Shader, A: Isa>(
         // E_k at the block's first sample (row py0), stepped exactly from block to block.
         // Classified from there as an 8×8 block, which holds the rows py0..=py1.
         let sx = bx as i64 * ONE + HALF;
-        let mut ef = match corners {
-            Some(_) => tri.edges.map(|e| e.eval(sx, py0 as i64 * ONE + HALF)),
-            None => [0; 3],
+        let mut ef = if planar {
+            tri.edges.map(|e| e.eval(sx, py0 as i64 * ONE + HALF))
+        } else {
+            [0; 3]
         };
         while bx <= x1 {
             let rect = Rect::new(bx, [x0, x1], [py0, py1], ef);
             let coverage = match &corners {
-                Some(c) => c.classify(ef),
+                Some(c) => {
+                    let coverage = c.classify(ef);
+                    ef = std::array::from_fn(|k| ef[k] + rs.steps[k] * BLOCK as i64);
+                    coverage
+                }
                 None => Coverage::Partial,
             };
-            if corners.is_some() {
-                ef = std::array::from_fn(|k| ef[k] + rs.steps[k] * BLOCK as i64);
-            }
             let (t, pl) = ((&mut *tile, state, &mut *scratch), planes.as_ref());
             kept += match coverage {
                 Coverage::Outside => 0,
