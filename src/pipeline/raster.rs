@@ -68,9 +68,8 @@ impl Blend {
     fn apply<A: Isa>(self, isa: A, rgb: &ColorLanes, mask: u8, dst: &mut ColorLanes) {
         match self {
             Blend::Replace => {
-                let keep = isa.mask(mask);
                 for (d, c) in dst.iter_mut().zip(rgb) {
-                    *d = keep.select(isa.load(*c), isa.load(*d)).to_array();
+                    isa.store_lanes(mask, isa.load(*c), d);
                 }
             }
             Blend::Add => {
@@ -736,9 +735,8 @@ fn emit<S: Shader, A: Isa, const DEFER: bool>(
 ) {
     let idx = y * TILE as usize + col;
     if DEFER {
-        let keep = isa.mask(pass);
         for (dst, c) in scratch.varyings(idx).iter_mut().zip(comps) {
-            *dst = keep.select(isa.load(*c), isa.load(*dst)).to_array();
+            isa.store_lanes(pass, isa.load(*c), dst);
         }
         if std::mem::size_of::<S::Face>() != 0 {
             let mut bits = pass;

@@ -538,11 +538,11 @@ impl<const G: usize> simd::Kernel for ShadeKernel<'_, G> {
         let ambient = [plan.ambient.x, plan.ambient.y, plan.ambient.z];
         let top = splat(f32::MAX);
         for (g, run) in groups.into_iter().enumerate() {
-            let write = isa.mask(run.mask & !odd[g]);
+            let write = run.mask & !odd[g];
             for (k, o) in run.out.iter_mut().enumerate() {
                 let c = n_ok.0[g].select(acc[k].0[g], isa.splat(ambient[k]));
                 let c = c.simd_le(c).select(c.clamp(zero.0[g], top.0[g]), zero.0[g]);
-                *o = write.select(c, isa.load(*o)).to_array();
+                isa.store_lanes(write, c, o);
             }
             let mut rest = run.mask & odd[g];
             while rest != 0 {

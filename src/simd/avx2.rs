@@ -66,6 +66,21 @@ unsafe fn clone<K: Kernel>(k: K) -> K::Output {
     k.run(Avx2 { _detected: () })
 }
 
+/// `v`, through an empty `asm!` that LLVM must assume changes it: no instruction, but no
+/// optimisation may rely on what `v` was computed from.
+///
+/// # Safety
+/// The CPU must support AVX (the module's argument).
+#[target_feature(enable = "avx")]
+#[inline]
+unsafe fn opaque(mut v: __m256) -> __m256 {
+    // SAFETY: the template is empty: no instruction runs, no memory or flag is touched.
+    unsafe {
+        std::arch::asm!("/* {0} */", inout(ymm_reg) v, options(pure, nomem, nostack, preserves_flags));
+    }
+    v
+}
+
 /// [`super::prefetch`]: one `prefetcht0` per cache line of `*r`.
 #[inline(always)]
 pub(super) fn prefetch<T>(r: &T) {
@@ -112,6 +127,16 @@ impl Isa for Avx2 {
     fn mask(self, bits: u8) -> M {
         let bit = self.load_i([1, 2, 4, 8, 16, 32, 64, 128]);
         (self.splat_i(bits as i32) & bit).simd_eq(bit)
+    }
+    /// LLVM turns `store(blend(m, new, load p), p)` into `vmaskmovps`, which AMD's Zen cores
+    /// run many times slower than a blend and a store (on a Zen 3 the masked stores took a
+    /// quarter of the 32×64 sphere's per-vertex frame). The loaded value passes through
+    /// [`opaque`], so LLVM no longer knows the blend keeps what `p` held, and the store stays
+    /// a plain store of the blend.
+    #[inline(always)]
+    fn store_lanes(self, bits: u8, new: F, dst: &mut [f32; 8]) {
+        let old = avx!(opaque(self.load(*dst).0));
+        *dst = self.mask(bits).select(new, F(old)).to_array();
     }
 }
 

@@ -45,6 +45,12 @@ pub trait Isa: Copy + Send + Sync + 'static {
     fn load_i(self, a: [i32; 8]) -> Self::I;
     /// Lane `i` true where bit `i` of `bits` is set.
     fn mask(self, bits: u8) -> Self::M;
+    /// Lanes `bits` of `dst` set to `new`'s, the others kept: a load, a blend and a full
+    /// store, never a masked store (see [`avx2::Avx2`]'s version).
+    #[inline(always)]
+    fn store_lanes(self, bits: u8, new: Self::F, dst: &mut [f32; 8]) {
+        *dst = self.mask(bits).select(new, self.load(*dst)).to_array();
+    }
 }
 
 /// Operations on eight `f32` lanes; comparisons give a [`Mask`].
