@@ -2,13 +2,16 @@
 # Side-by-side peer benchmark: illume against Mesa llvmpipe and the euc crate, pair by pair in one
 # run, on the same OBJ files in the common scene at 1920x1080. See benches/peers/README.md.
 #
-#   benches/peers/run.sh [--quick] [--native] [--frames N] [--out DIR]
+#   benches/peers/run.sh [--quick] [--native] [--frames N] [--repeat R] [--out DIR]
 #
 #   --quick      5 frames instead of 11 and no 4.19M-triangle sphere (a couple of minutes)
 #   --native     RUSTFLAGS="-C target-cpu=native" for illume AND the euc peer (default: no flags,
 #                i.e. baseline x86-64 for both); PEERS_RUSTFLAGS="..." sets any other flags
 #   --frames N   timed frames per run (after 2 warm-up frames in every renderer); odd N keeps
 #                the three renderers' medians identical in definition
+#   --repeat R   R runs of every renderer per row (default 1), interleaved (illume, llvmpipe, euc,
+#                illume, ...); a row's time is then the median of the R runs' medians, which
+#                filters a run that a busy neighbour on the host slowed down as a whole
 #   --out DIR    results folder (default $PEERS_SCRATCH/results-YYYYmmdd-HHMMSS)
 #
 # Environment: PEERS_SRC (default ../shared/peers next to the repo), PEERS_MODELS (default
@@ -32,6 +35,7 @@ TARGET_BASE="${PEERS_TARGET_DIR:-$REPO/../target-peers}"
 FLAGS="${PEERS_RUSTFLAGS:-}"
 QUICK=0
 FRAMES=""
+REPEAT=1
 OUT=""
 
 while (($#)); do
@@ -39,14 +43,16 @@ while (($#)); do
     --quick) QUICK=1 ;;
     --native) FLAGS="-C target-cpu=native" ;;
     --frames) FRAMES="${2:?--frames needs a number}"; shift ;;
+    --repeat) REPEAT="${2:?--repeat needs a number}"; shift ;;
     --out) OUT="${2:?--out needs a folder}"; shift ;;
-    -h|--help) sed -n '2,23p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,26p' "$0"; exit 0 ;;
     *) echo "run.sh: unknown argument $1 (try --help)" >&2; exit 2 ;;
   esac
   shift
 done
 [ -n "$FRAMES" ] || { [ $QUICK = 1 ] && FRAMES=5 || FRAMES=11; }
 [[ "$FRAMES" =~ ^[1-9][0-9]*$ ]] || { echo "run.sh: --frames must be a positive integer" >&2; exit 2; }
+[[ "$REPEAT" =~ ^[1-9][0-9]*$ ]] || { echo "run.sh: --repeat must be a positive integer" >&2; exit 2; }
 [ -d "$PEERS_SRC/llvmpipe" ] && [ -d "$PEERS_SRC/euc" ] || {
   echo "run.sh: no peers at $PEERS_SRC (set PEERS_SRC)" >&2; exit 1; }
 
@@ -158,17 +164,19 @@ for m in "${MESHES[@]}"; do
   for mode in gouraud phong; do
     for t in 1 2; do
       img="$SCRATCH/img/${name}_${mode}_t${t}"
-      run illume "$name" "$mode" "$t" -- "$ILLUME" render "$obj" --size ${W}x${H} --shading "$mode" \
-        --threads "$t" --frames "$FRAMES" --stats --linear -o "${img}_illume.png"
-      # LP_NUM_THREADS=0: everything on the calling thread; =1: one raster thread + the calling
-      # thread (vertex work, binning) = 2 threads
-      run llvmpipe "$name" "$mode" "$t" -- env LP_NUM_THREADS=$((t - 1)) "$PY" "$RENDER_PY" \
-        --obj "$obj" --mode "$mode" --width $W --height $H --frames "$FRAMES" --cull back \
-        --out "${img}_llvmpipe.png"
-      if [ "$t" = 1 ]; then   # euc 0.5.3 is single-threaded
-        run euc "$name" "$mode" "$t" -- "$EUC" --obj "$obj" --width $W --height $H --mode "$mode" \
-          --frames "$FRAMES" --out "${img}_euc.png"
-      fi
+      for rep in $(seq "$REPEAT"); do
+        run illume "$name" "$mode" "$t" -- "$ILLUME" render "$obj" --size ${W}x${H} --shading "$mode" \
+          --threads "$t" --frames "$FRAMES" --stats --linear -o "${img}_illume.png"
+        # LP_NUM_THREADS=0: everything on the calling thread; =1: one raster thread + the
+        # calling thread (vertex work, binning) = 2 threads
+        run llvmpipe "$name" "$mode" "$t" -- env LP_NUM_THREADS=$((t - 1)) "$PY" "$RENDER_PY" \
+          --obj "$obj" --mode "$mode" --width $W --height $H --frames "$FRAMES" --cull back \
+          --out "${img}_llvmpipe.png"
+        if [ "$t" = 1 ]; then   # euc 0.5.3 is single-threaded
+          run euc "$name" "$mode" "$t" -- "$EUC" --obj "$obj" --width $W --height $H --mode "$mode" \
+            --frames "$FRAMES" --out "${img}_euc.png"
+        fi
+      done
     done
   done
 done
@@ -197,7 +205,7 @@ done
 
 # ---- 7. tables ----
 {
-  echo "illume peer benchmark, $(date -u +%Y-%m-%dT%H:%MZ), ${W}x${H}, $FRAMES timed frames after 2 warm-up"
+  echo "illume peer benchmark, $(date -u +%Y-%m-%dT%H:%MZ), ${W}x${H}, $FRAMES timed frames after 2 warm-up, $REPEAT run(s) per renderer and row"
   echo "machine: $(nproc) CPUs, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
   echo "uptime at start: $START_UPTIME"
   echo "uptime at end:   $END_UPTIME"

@@ -4,7 +4,9 @@
   summarize.py table RAW.jsonl [--header FILE] [--compare FILE]
       Markdown tables from run.sh's raw.jsonl: one row per mesh x mode x threads with the
       median frame time of illume, llvmpipe and euc and illume / the faster peer; then the
-      1 -> 2 thread scaling. Standard library only.
+      1 -> 2 thread scaling. A renderer run more than once for a row (run.sh --repeat) gets the
+      median of its runs' medians (of the lower two of an even count: a real run's figure).
+      Standard library only.
   summarize.py unbackground A.png B.png OUT_A.png OUT_B.png
       Sets each image's background (every pixel equal to its corner pixel) to black, so
       `illume compare` measures the shading and not the three renderers' different clear
@@ -18,16 +20,32 @@ import sys
 RENDERERS = ("illume", "llvmpipe", "euc")
 
 
-def frame_ms(rec):
+def run_ms(rec):
     r = rec.get("result")
     if r is None:
         return None
     return r.get("median_frame_ms", r.get("ms_median"))
 
 
-def triangles(rec):
-    r = rec.get("result") or {}
-    return r.get("triangles_in", r.get("triangles"))
+def frame_ms(recs):
+    """Median of the runs' median frame times (None if any run failed)."""
+    ms = [run_ms(r) for r in recs]
+    if not ms or any(m is None for m in ms):
+        return None
+    return sorted(ms)[(len(ms) - 1) // 2]
+
+
+def failed(recs):
+    return any("error" in r for r in recs)
+
+
+def triangles(recs):
+    for rec in recs:
+        r = rec.get("result") or {}
+        n = r.get("triangles_in", r.get("triangles"))
+        if n is not None:
+            return n
+    return None
 
 
 def fmt(x):
@@ -48,7 +66,7 @@ def table(args):
             if k not in rows:
                 rows[k] = {}
                 order.append(k)
-            rows[k][d["renderer"]] = d
+            rows[k].setdefault(d["renderer"], []).append(d)
             loads.append(d.get("load1", 0.0))
     out = []
     if args.header:
@@ -69,7 +87,7 @@ def table(args):
         for r in RENDERERS:
             if r == "euc" and t != 1:
                 cells.append("n/a (1 thread only)")
-            elif r in recs and "error" in recs[r]:
+            elif r in recs and failed(recs[r]):
                 cells.append("error")
             else:
                 cells.append(fmt(ms[r]))
@@ -79,12 +97,19 @@ def table(args):
             ratio = "%.2f× (%s)" % (ms["illume"] / best, who)
         else:
             ratio = "—"
-        load = max(recs[r].get("load1", 0.0) for r in recs)
-        foreign = (recs.get("llvmpipe", {}).get("result") or {}).get("foreign_cpu_ms_per_frame")
+        load = max(d.get("load1", 0.0) for r in recs for d in recs[r])
+        lp = [(d.get("result") or {}).get("foreign_cpu_ms_per_frame") for d in recs.get("llvmpipe", [])]
+        lp = [x for x in lp if x is not None]
+        foreign = max(lp) if lp else None
         out.append("| %s | %s | %s | %d | %s | %s | %s | %s | %.2f | %s |" % (
             mesh, "{:,}".format(ntri) if ntri is not None else "—", mode, t,
             cells[0], cells[1], cells[2], ratio, load, "—" if foreign is None else "%.0f" % foreign))
     out.append("")
+    runs = max(len(v) for recs in rows.values() for v in recs.values())
+    if runs > 1:
+        out.append("Each time is the median of %d runs' median frame times (the runs interleaved: "
+                   "illume, llvmpipe, euc, illume, ...); others' CPU is the largest of the "
+                   "llvmpipe runs'." % runs)
     out.append("Others' CPU: CPU time other processes used per llvmpipe frame (render.py's "
                "`foreign_cpu_ms_per_frame`, from /proc/stat); about one frame time means a whole "
                "core was taken by other work.")
