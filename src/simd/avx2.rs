@@ -132,9 +132,13 @@ impl Isa for Avx2 {
     /// run many times slower than a blend and a store (on a Zen 3 the masked stores took a
     /// quarter of the 32×64 sphere's per-vertex frame). The loaded value passes through
     /// [`opaque`], so LLVM no longer knows the blend keeps what `p` held, and the store stays
-    /// a plain store of the blend.
+    /// a plain store of the blend; with every lane set, only the store.
     #[inline(always)]
     fn store_lanes(self, bits: u8, new: F, dst: &mut [f32; 8]) {
+        if bits == 0xFF {
+            *dst = new.to_array();
+            return;
+        }
         let old = avx!(opaque(self.load(*dst).0));
         *dst = self.mask(bits).select(new, F(old)).to_array();
     }
