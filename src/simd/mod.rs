@@ -316,6 +316,41 @@ mod tests {
         );
     }
 
+    /// `store_lanes` for all 256 masks: the lanes of the mask take the new value, the others
+    /// keep theirs bit for bit (NaN payloads and signed zeros included).
+    struct StoreLanes;
+    impl Kernel for StoreLanes {
+        type Output = Vec<[u32; 8]>;
+        fn run<A: Isa>(self, isa: A) -> Vec<[u32; 8]> {
+            let old: [f32; 8] = std::array::from_fn(|i| SPECIAL[i]);
+            let new: [f32; 8] = std::array::from_fn(|i| SPECIAL[8 + i]);
+            (0..=255u8)
+                .map(|bits| {
+                    let mut dst = old;
+                    isa.store_lanes(bits, isa.load(new), &mut dst);
+                    dst.map(f32::to_bits)
+                })
+                .collect()
+        }
+    }
+
+    #[test]
+    fn store_lanes_writes_exactly_the_masked_lanes() {
+        let want: Vec<[u32; 8]> = (0..=255u8)
+            .map(|bits| {
+                std::array::from_fn(|i| {
+                    let k = if bits >> i & 1 == 1 { 8 + i } else { i };
+                    SPECIAL[k].to_bits()
+                })
+            })
+            .collect();
+        assert_eq!(StoreLanes.run(Base), want);
+        #[cfg(target_arch = "x86_64")]
+        if avx2::detected() {
+            assert_eq!(avx2::run(StoreLanes), want);
+        }
+    }
+
     #[test]
     fn level_never_exceeds_the_cpu() {
         assert!(level() <= detect());
