@@ -46,8 +46,9 @@ pub trait Isa: Copy + Send + Sync + 'static {
     /// Lane `i` true where bit `i` of `bits` is set.
     fn mask(self, bits: u8) -> Self::M;
     /// Lanes `bits` of `dst` set to `new`'s, the others kept: a load, a blend and a full
-    /// store, never a masked store (see [`avx2::Avx2`]'s version); with every lane set, only
-    /// the store, so no core waits for `dst` to arrive (a tile's colour is often not in cache).
+    /// store, never a masked store (why: the AVX2 version in `simd/avx2.rs`); with every lane
+    /// set, only the store, so no core waits for `dst` to arrive (a tile's colour is often not
+    /// in cache).
     #[inline(always)]
     fn store_lanes(self, bits: u8, new: Self::F, dst: &mut [f32; 8]) {
         *dst = if bits == 0xFF {
