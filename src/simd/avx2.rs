@@ -129,18 +129,13 @@ impl Isa for Avx2 {
         (self.splat_i(bits as i32) & bit).simd_eq(bit)
     }
     /// LLVM turns `store(blend(m, new, load p), p)` into `vmaskmovps`, which AMD's Zen cores
-    /// run many times slower than a blend and a store (on a Zen 3 the masked stores took a
-    /// quarter of the 32×64 sphere's per-vertex frame). The loaded value passes through
-    /// [`opaque`], so LLVM no longer knows the blend keeps what `p` held, and the store stays
-    /// a plain store of the blend; with every lane set, only the store.
+    /// run many times slower than a blend and a store (on a Zen 3 the masked stores took about
+    /// a quarter of the 32×64 sphere's per-vertex raster). [`Isa::store_lanes`] passes the
+    /// loaded value through this empty `asm!`, so LLVM no longer knows the blend keeps what
+    /// `p` held, and the store stays a plain store of the blend.
     #[inline(always)]
-    fn store_lanes(self, bits: u8, new: F, dst: &mut [f32; 8]) {
-        if bits == 0xFF {
-            *dst = new.to_array();
-            return;
-        }
-        let old = avx!(opaque(self.load(*dst).0));
-        *dst = self.mask(bits).select(new, F(old)).to_array();
+    fn opaque(self, v: F) -> F {
+        F(avx!(opaque(v.0)))
     }
 }
 

@@ -45,16 +45,23 @@ pub trait Isa: Copy + Send + Sync + 'static {
     fn load_i(self, a: [i32; 8]) -> Self::I;
     /// Lane `i` true where bit `i` of `bits` is set.
     fn mask(self, bits: u8) -> Self::M;
+    /// `v`, hidden from the optimiser where an instruction set needs it (AVX2: see its
+    /// version in `simd/avx2.rs`); the identity elsewhere.
+    #[inline(always)]
+    fn opaque(self, v: Self::F) -> Self::F {
+        v
+    }
     /// Lanes `bits` of `dst` set to `new`'s, the others kept: a load, a blend and a full
-    /// store, never a masked store (why: the AVX2 version in `simd/avx2.rs`); with every lane
-    /// set, only the store, so no core waits for `dst` to arrive (a tile's colour is often not
-    /// in cache).
+    /// store, never a masked store (the loaded value goes through [`Isa::opaque`]); with every
+    /// lane set, only the store, so no core waits for `dst` to arrive (a tile's colour is often
+    /// not in cache).
     #[inline(always)]
     fn store_lanes(self, bits: u8, new: Self::F, dst: &mut [f32; 8]) {
         *dst = if bits == 0xFF {
             new.to_array()
         } else {
-            self.mask(bits).select(new, self.load(*dst)).to_array()
+            let old = self.opaque(self.load(*dst));
+            self.mask(bits).select(new, old).to_array()
         };
     }
 }
