@@ -30,9 +30,9 @@ fn stages(c: &mut Criterion) {
 
     // Filled once here too, so that a filtered run (`-- raster`) has the later stages' input.
     let mut verts = vertex::Vertices::default();
-    pool.install(|| vertex::run(&shader, 0..n, w, h, true, &mut verts));
+    pool.install(|| vertex::run(&shader, 0..n, w, h, true, None, &mut verts));
     g.bench_function("vertex", |b| {
-        b.iter(|| pool.install(|| vertex::run(&shader, 0..n, w, h, true, &mut verts)))
+        b.iter(|| pool.install(|| vertex::run(&shader, 0..n, w, h, true, None, &mut verts)))
     });
     let set_up = || {
         let mut tris = Vec::new();

@@ -9,7 +9,8 @@ use crate::brdf::{Material, ModelKind};
 use crate::error::Result;
 use crate::output::Image;
 use crate::pipeline::{
-    draw_ranged, DrawBuffers, DrawStats, Framebuffer, IndexRanges, Instant, RasterState,
+    draw_culled, ClusterCones, DrawBuffers, DrawStats, Framebuffer, IndexRanges, Instant,
+    RasterState,
 };
 use crate::scene::{Mesh, Scene};
 use crate::shading::{
@@ -66,6 +67,8 @@ pub struct Renderer<'s> {
     buffers: DrawBuffers,
     /// Each world mesh's segment vertex ranges, computed once ([`IndexRanges`]).
     ranges: Vec<IndexRanges>,
+    /// Each world mesh's cluster cones, computed once ([`ClusterCones`]).
+    cones: Vec<ClusterCones>,
     view_proj: Mat4,
     max_error: f32,
 }
@@ -106,9 +109,14 @@ impl<'s> Renderer<'s> {
             .iter()
             .map(|m| IndexRanges::new(m.positions.len(), &m.indices))
             .collect();
+        let cones = world
+            .iter()
+            .map(|m| ClusterCones::new(&m.positions, &m.indices))
+            .collect();
         Ok(Renderer {
             scene,
             ranges,
+            cones,
             world,
             frequencies,
             materials,
@@ -150,36 +158,44 @@ impl<'s> Renderer<'s> {
             clear_ms: (t1 - t0).as_secs_f64() * 1e3,
             ..Default::default()
         };
-        for (((material, mesh), &freq), ranges) in self
+        let viewer = self.scene.camera.viewer();
+        for ((((material, mesh), &freq), ranges), cones) in self
             .materials
             .iter()
             .zip(&self.world)
             .zip(&self.frequencies)
             .zip(&self.ranges)
+            .zip(&self.cones)
         {
             let inputs = SurfaceInputs::new(mesh, material, self.scene, self.view_proj);
             let s = match freq {
-                Frequency::Flat => draw_ranged(
+                Frequency::Flat => draw_culled(
                     &mut self.buffers,
                     &mut self.fb,
                     &FlatShader(inputs),
                     ranges,
+                    cones,
+                    viewer,
                     &mesh.indices,
                     &state,
                 ),
-                Frequency::Gouraud => draw_ranged(
+                Frequency::Gouraud => draw_culled(
                     &mut self.buffers,
                     &mut self.fb,
                     &GouraudShader::new(inputs),
                     ranges,
+                    cones,
+                    viewer,
                     &mesh.indices,
                     &state,
                 ),
-                Frequency::Phong => draw_ranged(
+                Frequency::Phong => draw_culled(
                     &mut self.buffers,
                     &mut self.fb,
                     &PhongShader::new(inputs),
                     ranges,
+                    cones,
+                    viewer,
                     &mesh.indices,
                     &state,
                 ),
@@ -194,21 +210,25 @@ impl<'s> Renderer<'s> {
                     if phong.is_batched()
                         || prefers_fragments(&mesh.positions, tris, self.view_proj, w, h)
                     {
-                        draw_ranged(
+                        draw_culled(
                             &mut self.buffers,
                             &mut self.fb,
                             &phong,
                             ranges,
+                            cones,
+                            viewer,
                             &mesh.indices,
                             &state,
                         )
                     } else {
                         let shader = AutoShader::new(inputs, self.max_error, w, h);
-                        draw_ranged(
+                        draw_culled(
                             &mut self.buffers,
                             &mut self.fb,
                             &shader,
                             ranges,
+                            cones,
+                            viewer,
                             &mesh.indices,
                             &state,
                         )

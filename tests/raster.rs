@@ -855,3 +855,92 @@ fn varyings_on_demand_give_the_pixels_of_eager_varyings() {
         assert!(image(&lazy, threads) == want, "{threads} threads");
     }
 }
+
+/// Cluster culling skips only what the exact per-triangle test culls: on a dense sphere (seen
+/// from outside, from inside, orthographically; back, front and no culling) the additive
+/// fragment counts and the culled count equal the full draw's — and a viewer on the other
+/// side, whose clusters face the real camera, loses pixels, so the cones do cull.
+#[test]
+fn cluster_culling_gives_the_pixels_of_the_full_draw() {
+    use illume::pipeline::{
+        draw_culled, draw_ranged, ClusterCones, DrawBuffers, IndexRanges, Viewer,
+    };
+    let (w, h) = (240, 160);
+    let mesh = illume::scene::primitives::uv_sphere(96, 192);
+    let ranges = IndexRanges::new(mesh.positions.len(), &mesh.indices);
+    let cones = ClusterCones::new(&mesh.positions, &mesh.indices);
+    let persp =
+        |eye: Vec3| illume::Camera::perspective(eye, Vec3::new(0.1, 0.0, 0.0), 60.0, 0.01, 10.0);
+    let mut ortho = persp(Vec3::new(1.0, 2.0, 2.5));
+    ortho.projection = illume::scene::Projection::Orthographic {
+        left: -1.8,
+        right: 1.8,
+        bottom: -1.2,
+        top: 1.2,
+        near: 0.01,
+        far: 10.0,
+    };
+    let cameras = [
+        persp(Vec3::new(0.3, 0.4, 2.6)),
+        persp(Vec3::new(-1.5, 0.2, -1.2)),
+        persp(Vec3::new(0.0, 0.0, 0.3)),
+        ortho,
+    ];
+    let run = |cam: &illume::Camera, cull: CullMode, viewer: Option<Viewer>| {
+        let vp = cam.projection(w as f32 / h as f32) * cam.view();
+        let clip: Vec<Vec4> = mesh.positions.iter().map(|p| vp * p.extend(1.0)).collect();
+        let shader = Flat {
+            clip: &clip,
+            value: Vec3::ONE,
+        };
+        let mut fb = Framebuffer::new(w, h).unwrap();
+        let mut buffers = DrawBuffers::new();
+        let state = RasterState { cull, ..COUNT };
+        let stats = match viewer {
+            Some(v) => draw_culled(
+                &mut buffers,
+                &mut fb,
+                &shader,
+                &ranges,
+                &cones,
+                v,
+                &mesh.indices,
+                &state,
+            ),
+            None => draw_ranged(
+                &mut buffers,
+                &mut fb,
+                &shader,
+                &ranges,
+                &mesh.indices,
+                &state,
+            ),
+        };
+        let px: Vec<u32> = (0..h)
+            .flat_map(|y| (0..w).map(move |x| (x, y)))
+            .map(|(x, y)| fb.pixel(x, y).x as u32)
+            .collect();
+        (px, stats.culled)
+    };
+    // From inside, back-face culling leaves nothing: every cluster faces away.
+    let mut drawn = 0;
+    for cam in &cameras {
+        for cull in [CullMode::Back, CullMode::Front, CullMode::None] {
+            let want = run(cam, cull, None);
+            drawn += (want.0.iter().filter(|&&c| c > 0).count() > 5000) as usize;
+            assert!(
+                run(cam, cull, Some(cam.viewer())) == want,
+                "{cam:?} {cull:?}"
+            );
+        }
+    }
+    assert_eq!(drawn, 11);
+    let cam = &cameras[0];
+    let want = run(cam, CullMode::Back, None).0;
+    let wrong = run(cam, CullMode::Back, Some(Viewer::At(-cam.eye))).0;
+    let lost = want.iter().zip(&wrong).filter(|(a, b)| b < a).count();
+    assert!(
+        lost > 5000,
+        "a wrong viewer culled only {lost} pixels' clusters"
+    );
+}

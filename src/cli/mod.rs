@@ -369,7 +369,7 @@ fn serde_json_line(
             "{{\"input\":{:?},\"size\":[{},{}],\"shading\":{:?},\"threads\":{},\"frames\":{},",
             "\"median_frame_ms\":{:.3},\"min_frame_ms\":{:.3},\"clear_ms\":{:.3},\"vertex_ms\":{:.3},\"clip_setup_ms\":{:.3},",
             "\"bin_ms\":{:.3},\"raster_shade_ms\":{:.3},\"encode_ms\":{:.3},",
-            "\"triangles_in\":{},\"culled\":{},\"clipped\":{},\"fragments_shaded\":{},",
+            "\"triangles_in\":{},\"culled\":{},\"cluster_culled\":{},\"clipped\":{},\"fragments_shaded\":{},",
             "\"pixels_shaded\":{},\"peak_rss_kb\":{}}}"
         ),
         a.input
@@ -391,6 +391,7 @@ fn serde_json_line(
         encode_ms,
         d.triangles_in,
         d.culled,
+        d.cluster_culled,
         d.clipped,
         d.fragments_shaded,
         d.pixels_shaded,

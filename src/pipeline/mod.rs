@@ -12,17 +12,20 @@
 
 pub mod bin;
 pub mod clip;
+pub mod cluster;
 pub mod framebuffer;
 pub mod par;
 pub mod raster;
 pub mod setup;
 pub mod vertex;
 
+pub use cluster::{ClusterCones, Viewer};
 pub use framebuffer::{check_size, Framebuffer, MAX_DIMENSION, MAX_PIXELS, TILE};
 pub use raster::{Blend, RasterState, TileTarget};
 pub use setup::{CullMode, SUBPIXEL_BITS};
 
 use std::any::Any;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::shading::{Shader, Varyings};
 use crate::simd;
@@ -43,6 +46,8 @@ pub struct DrawStats {
     pub triangles_in: u64,
     /// Discarded by face culling, by lying outside the view volume, or by zero area.
     pub culled: u64,
+    /// Of `culled`, the triangles skipped whole by cluster culling ([`draw_culled`]).
+    pub cluster_culled: u64,
     /// Triangles that had to be clipped (near/far plane or guard band).
     pub clipped: u64,
     /// Fragments that passed the depth test when they were rasterized.
@@ -65,6 +70,7 @@ impl DrawStats {
     pub fn add(&mut self, o: &DrawStats) {
         self.triangles_in += o.triangles_in;
         self.culled += o.culled;
+        self.cluster_culled += o.cluster_culled;
         self.clipped += o.clipped;
         self.fragments_shaded += o.fragments_shaded;
         self.pixels_shaded += o.pixels_shaded;
@@ -85,6 +91,7 @@ struct Chunk<V, F> {
     /// still in cache).
     bins: bin::Bins,
     culled: u64,
+    cluster_culled: u64,
     clipped: u64,
 }
 
@@ -95,6 +102,7 @@ impl<V, F> Default for Chunk<V, F> {
             points: Vec::new(),
             bins: bin::Bins::new(0),
             culled: 0,
+            cluster_culled: 0,
             clipped: 0,
         }
     }
@@ -169,6 +177,8 @@ const MAX_CHUNK: usize = 16384;
 /// Triangles per segment: the unit the pipeline streams a draw in (working memory about
 /// 64 Ki × the set-up triangle size, e.g. ~14 MB for per-fragment Phong).
 const SEGMENT: usize = 1 << 16;
+// Clusters never straddle segments.
+const _: () = assert!(SEGMENT.is_multiple_of(cluster::CLUSTER));
 
 /// Memory a draw needs between its stages (transformed vertices, set-up triangles, tile
 /// bins), kept from one draw to the next so that repeated frames do not allocate, and
@@ -182,6 +192,11 @@ pub struct DrawBuffers {
 struct Stages<V, F> {
     verts: vertex::Vertices<V>,
     front: Vec<Chunk<V, F>>,
+    /// Per cluster of the segment, whether cluster culling skips it.
+    skip: Vec<bool>,
+    /// Per group of the segment's vertices, whether a triangle outside the skipped clusters
+    /// uses it.
+    need: Vec<AtomicBool>,
 }
 
 impl<V, F> Default for Stages<V, F> {
@@ -189,6 +204,8 @@ impl<V, F> Default for Stages<V, F> {
         Stages {
             verts: vertex::Vertices::default(),
             front: Vec::new(),
+            skip: Vec::new(),
+            need: Vec::new(),
         }
     }
 }
@@ -309,6 +326,40 @@ pub fn draw_ranged<S: Shader>(
     indices: &[[u32; 3]],
     state: &RasterState,
 ) -> DrawStats {
+    draw_inner(buffers, fb, shader, ranges, None, indices, state)
+}
+
+/// [`draw_ranged`] that first skips every cluster of [`cluster::CLUSTER`] triangles whose
+/// faces `state.cull` discards as seen from `viewer` ([`ClusterCones`], made once for this
+/// mesh from the positions `shader` transforms; cones made for other indices are ignored).
+/// The skipped triangles count as culled.
+#[allow(clippy::too_many_arguments)]
+pub fn draw_culled<S: Shader>(
+    buffers: &mut DrawBuffers,
+    fb: &mut Framebuffer,
+    shader: &S,
+    ranges: &IndexRanges,
+    cones: &ClusterCones,
+    viewer: Viewer,
+    indices: &[[u32; 3]],
+    state: &RasterState,
+) -> DrawStats {
+    let cones = (cones.triangles() == indices.len()).then_some((cones, viewer));
+    draw_inner(buffers, fb, shader, ranges, cones, indices, state)
+}
+
+/// Cluster cones and the viewer they are tested against, when a draw culls clusters.
+type Culling<'a> = Option<(&'a ClusterCones, Viewer)>;
+
+fn draw_inner<S: Shader>(
+    buffers: &mut DrawBuffers,
+    fb: &mut Framebuffer,
+    shader: &S,
+    ranges: &IndexRanges,
+    cones: Culling<'_>,
+    indices: &[[u32; 3]],
+    state: &RasterState,
+) -> DrawStats {
     let vertex_count = ranges.vertex_count;
     let mut stats = DrawStats {
         triangles_in: indices.len() as u64,
@@ -320,10 +371,15 @@ pub fn draw_ranged<S: Shader>(
     }
     if ranges.triangles != indices.len() {
         let fresh = IndexRanges::new(vertex_count, indices);
-        return draw_ranged(buffers, fb, shader, &fresh, indices, state);
+        return draw_inner(buffers, fb, shader, &fresh, cones, indices, state);
     }
     let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
-    let Stages { verts, front } = buffers.stages::<S::Varyings, S::Face>();
+    let Stages {
+        verts,
+        front,
+        skip,
+        need,
+    } = buffers.stages::<S::Varyings, S::Face>();
     let (width, height) = (fb.width(), fb.height());
     // Triangles go through the pipeline a segment at a time — vertices of the segment's
     // index range, set-up triangles, bins — so a draw's working memory stays bounded
@@ -336,22 +392,28 @@ pub fn draw_ranged<S: Shader>(
     par::keep_awake(|| {
         if whole {
             let t0 = Instant::now();
-            vertex::run(shader, 0..vertex_count, width, height, eager, verts);
+            vertex::run(shader, 0..vertex_count, width, height, eager, None, verts);
             stats.vertex_ms += ms(t0, Instant::now());
         }
         for (g, range) in ranges.ranges.iter().enumerate() {
             let seg = &indices[g * SEGMENT..((g + 1) * SEGMENT).min(indices.len())];
             let t0 = Instant::now();
+            let skips =
+                cones.is_some_and(|(c, v)| cull_clusters(c, v, state.cull, g, seg.len(), skip));
+            let skip = skips.then_some(&skip[..]);
             if !whole {
-                vertex::run(shader, range.clone(), width, height, eager, verts);
+                // With clusters skipped, only the vertex groups the others use.
+                let need = skip.map(|skip| mark_needed(seg, skip, range.clone(), need));
+                vertex::run(shader, range.clone(), width, height, eager, need, verts);
             }
             let t1 = Instant::now();
-            let front = front_pass(shader, verts, seg, fb, state, front);
+            let front = front_pass(shader, verts, seg, skip, fb, state, front);
             let t2 = Instant::now();
             raster_pass(shader, front, fb, state, &mut stats);
             let t3 = Instant::now();
             for ch in front {
                 stats.culled += ch.culled;
+                stats.cluster_culled += ch.cluster_culled;
                 stats.clipped += ch.clipped;
             }
             stats.vertex_ms += ms(t0, t1);
@@ -402,11 +464,59 @@ struct Target {
     cull: CullMode,
 }
 
+/// Marks in `skip` the clusters of segment `g` (`len` triangles) whose faces `cull` discards
+/// wholly ([`ClusterCones::culled`]); whether there is any.
+fn cull_clusters(
+    cones: &ClusterCones,
+    viewer: Viewer,
+    cull: CullMode,
+    g: usize,
+    len: usize,
+    skip: &mut Vec<bool>,
+) -> bool {
+    let first = g * SEGMENT / cluster::CLUSTER;
+    skip.clear();
+    skip.extend((0..len.div_ceil(cluster::CLUSTER)).map(|k| cones.culled(first + k, viewer, cull)));
+    skip.contains(&true)
+}
+
+/// Which groups of [`LANES`](crate::shading::LANES) vertices of `range` the triangles of
+/// `seg` outside the skipped clusters use, in parallel (each triangle sets its groups' flags).
+fn mark_needed<'a>(
+    seg: &[[u32; 3]],
+    skip: &[bool],
+    range: std::ops::Range<usize>,
+    need: &'a mut Vec<AtomicBool>,
+) -> &'a [AtomicBool] {
+    use crate::shading::LANES;
+    need.clear();
+    need.resize_with(range.len().div_ceil(LANES), AtomicBool::default);
+    let need = &need[..];
+    const PER: usize = 64;
+    par::map(skip.len().div_ceil(PER), |c| {
+        for k in c * PER..((c + 1) * PER).min(skip.len()) {
+            if skip[k] {
+                continue;
+            }
+            let end = ((k + 1) * cluster::CLUSTER).min(seg.len());
+            for &i in seg[k * cluster::CLUSTER..end].as_flattened() {
+                let at = (i as usize).wrapping_sub(range.start) / LANES;
+                if let Some(n) = need.get(at) {
+                    n.store(true, Ordering::Relaxed);
+                }
+            }
+        }
+    });
+    need
+}
+
 /// Clip, set up and bin `indices` in parallel chunks; returns the chunks in use.
+#[allow(clippy::too_many_arguments)]
 fn front_pass<'a, S: Shader>(
     shader: &S,
     verts: &vertex::Vertices<S::Varyings>,
     indices: &[[u32; 3]],
+    skip: Option<&[bool]>,
     fb: &Framebuffer,
     state: &RasterState,
     front: &'a mut Vec<Chunk<S::Varyings, S::Face>>,
@@ -429,7 +539,7 @@ fn front_pass<'a, S: Shader>(
     par::for_each_mut(&mut front[..chunks], |c, ch| {
         let range = c * per..((c + 1) * per).min(indices.len());
         ch.bins.reset(tiles);
-        front_end(shader, verts, &indices[range], target, ch)
+        front_end(shader, verts, &indices[range], c * per, skip, target, ch)
     });
     &front[..chunks]
 }
@@ -543,6 +653,8 @@ fn front_end<S: Shader>(
     shader: &S,
     verts: &vertex::Vertices<S::Varyings>,
     indices: &[[u32; 3]],
+    first: usize,
+    skip: Option<&[bool]>,
     target: Target,
     ch: &mut Chunk<S::Varyings, S::Face>,
 ) {
@@ -555,65 +667,83 @@ fn front_end<S: Shader>(
     ch.tris.clear();
     ch.points.clear();
     ch.culled = 0;
+    ch.cluster_culled = 0;
     ch.clipped = 0;
     let mut poly = None;
-    for idx in indices {
-        let (Some(a), Some(b), Some(c)) = (
-            verts.screen(idx[0]),
-            verts.screen(idx[1]),
-            verts.screen(idx[2]),
-        ) else {
-            ch.culled += 1;
-            continue;
-        };
-        let sv = [*a, *b, *c];
-        let codes = [sv[0].code, sv[1].code, sv[2].code];
-        if codes[0] & codes[1] & codes[2] != 0 {
-            ch.culled += 1;
-            continue;
-        }
-        let any = codes[0] | codes[1] | codes[2];
-        if any & !NO_SCREEN == 0 {
-            // Inside the clip volume: set up from the shared projected vertices, fetching
-            // the varyings only for a triangle that is kept.
-            let kept = any == 0
-                && match setup::shape([sv[0].proj, sv[1].proj, sv[2].proj], width, height, cull) {
-                    Ok(s) => ch.push_shape(s, idx, verts, shader, tiles_x),
-                    Err(_) => false,
-                };
-            ch.culled += !kept as u64;
-            continue;
-        }
-        // The clip-space positions are not kept: recompute them for this rare triangle.
-        let v = idx.map(|i| {
-            let (pos, var) = shader.vertex(i);
-            ClipVertex { pos, var }
-        });
-        let poly = poly.get_or_insert([v[0]; MAX_CLIPPED]);
-        ch.clipped += 1;
-        let n = clip_triangle(v, any & !NO_SCREEN, poly);
-        let mut kept = false;
-        if n >= 3 {
-            // One per-face evaluation shared by all pieces of the clipped polygon.
-            let mut face_value = None;
-            // Fan-triangulate the convex polygon; every piece keeps the face's orientation.
-            for j in 1..n - 1 {
-                let (a, b, c) = (poly[0], poly[j], poly[j + 1]);
-                let face = || *face_value.get_or_insert_with(|| shader.face(*idx));
-                let s = setup(
-                    [a.pos, b.pos, c.pos],
-                    [a.var, b.var, c.var],
-                    face,
-                    width,
-                    height,
-                    cull,
-                );
-                if let Setup::Ready(tri) = s {
-                    kept |= ch.push(tri, tiles_x);
-                }
+    // Cluster by cluster (`first` is the index of `indices[0]` in the segment), skipping
+    // those cluster culling found facing the culled way.
+    let mut at = 0;
+    while at < indices.len() {
+        let g = (first + at) / cluster::CLUSTER;
+        let end = ((g + 1) * cluster::CLUSTER - first).min(indices.len());
+        let run = &indices[at..end];
+        at = end;
+        if let Some(skip) = skip {
+            if skip[g] {
+                ch.culled += run.len() as u64;
+                ch.cluster_culled += run.len() as u64;
+                continue;
             }
         }
-        ch.culled += !kept as u64;
+        for idx in run {
+            let (Some(a), Some(b), Some(c)) = (
+                verts.screen(idx[0]),
+                verts.screen(idx[1]),
+                verts.screen(idx[2]),
+            ) else {
+                ch.culled += 1;
+                continue;
+            };
+            let sv = [*a, *b, *c];
+            let codes = [sv[0].code, sv[1].code, sv[2].code];
+            if codes[0] & codes[1] & codes[2] != 0 {
+                ch.culled += 1;
+                continue;
+            }
+            let any = codes[0] | codes[1] | codes[2];
+            if any & !NO_SCREEN == 0 {
+                // Inside the clip volume: set up from the shared projected vertices, fetching
+                // the varyings only for a triangle that is kept.
+                let kept = any == 0
+                    && match setup::shape([sv[0].proj, sv[1].proj, sv[2].proj], width, height, cull)
+                    {
+                        Ok(s) => ch.push_shape(s, idx, verts, shader, tiles_x),
+                        Err(_) => false,
+                    };
+                ch.culled += !kept as u64;
+                continue;
+            }
+            // The clip-space positions are not kept: recompute them for this rare triangle.
+            let v = idx.map(|i| {
+                let (pos, var) = shader.vertex(i);
+                ClipVertex { pos, var }
+            });
+            let poly = poly.get_or_insert([v[0]; MAX_CLIPPED]);
+            ch.clipped += 1;
+            let n = clip_triangle(v, any & !NO_SCREEN, poly);
+            let mut kept = false;
+            if n >= 3 {
+                // One per-face evaluation shared by all pieces of the clipped polygon.
+                let mut face_value = None;
+                // Fan-triangulate the convex polygon; every piece keeps the face's orientation.
+                for j in 1..n - 1 {
+                    let (a, b, c) = (poly[0], poly[j], poly[j + 1]);
+                    let face = || *face_value.get_or_insert_with(|| shader.face(*idx));
+                    let s = setup(
+                        [a.pos, b.pos, c.pos],
+                        [a.var, b.var, c.var],
+                        face,
+                        width,
+                        height,
+                        cull,
+                    );
+                    if let Setup::Ready(tri) = s {
+                        kept |= ch.push(tri, tiles_x);
+                    }
+                }
+            }
+            ch.culled += !kept as u64;
+        }
     }
 }
 

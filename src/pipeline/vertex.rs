@@ -1,6 +1,7 @@
 //! Vertex stage: every vertex through the shader once (indexed shading: a vertex shared by
 //! six triangles is transformed and, for Gouraud, lit once).
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::OnceLock;
 
 use glam::Vec4;
@@ -182,13 +183,17 @@ impl<S: Shader> crate::simd::Kernel for GroupVaryings<'_, S> {
 /// Runs the vertex shader for the vertex indices `range`, [`LANES`] at a time, and projects
 /// each vertex once; in parallel, results in index order. `eager`: through
 /// [`Shader::vertices`], varyings included; otherwise through [`Shader::positions`] alone, and
-/// [`Vertices::var`] computes a group's varyings when they are first asked for.
+/// [`Vertices::var`] computes a group's varyings when they are first asked for. With `need`
+/// (a flag per group of [`LANES`] vertices of `range`), only the flagged groups are run, the
+/// others left as they were: a draw that skips every triangle using them (cluster culling)
+/// never reads them.
 pub fn run<S: Shader>(
     shader: &S,
     range: std::ops::Range<usize>,
     width: u32,
     height: u32,
     eager: bool,
+    need: Option<&[AtomicBool]>,
     out: &mut Vertices<S::Varyings>,
 ) {
     out.range = range.clone();
@@ -202,6 +207,13 @@ pub fn run<S: Shader>(
     // Two groups per call: a shader may interleave their work (`Shader::vertices_pair`).
     let stage =
         |p: usize, screen: &mut [[ScreenVertex; LANES]], var: &mut [[S::Varyings; LANES]]| {
+            // Groups no kept triangle uses (cluster culling) are left as they were.
+            if let Some(need) = need {
+                let used = |g: usize| need.get(g).is_some_and(|n| n.load(Ordering::Relaxed));
+                if !used(2 * p) && !used(2 * p + 1) {
+                    return;
+                }
+            }
             crate::simd::dispatch(Positions {
                 shader,
                 first: (range.start + 2 * p * LANES) as u32,

@@ -137,6 +137,20 @@ impl Camera {
         }
     }
 
+    /// Where the view is from, for cluster culling ([`crate::pipeline::Viewer`]); an
+    /// orthographic view whose direction cannot be normalised gets a zero direction, which
+    /// culls no cluster.
+    pub fn viewer(&self) -> crate::pipeline::Viewer {
+        match self.projection {
+            Projection::Perspective { .. } => crate::pipeline::Viewer::At(self.eye),
+            Projection::Orthographic { .. } => crate::pipeline::Viewer::Along(
+                (self.target.as_dvec3() - self.eye.as_dvec3())
+                    .normalize_or_zero()
+                    .as_vec3(),
+            ),
+        }
+    }
+
     /// Unit vector from a world point toward the viewer: toward the eye for perspective,
     /// the constant backward view direction for orthographic.
     #[inline]
