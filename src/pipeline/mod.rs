@@ -330,9 +330,11 @@ pub fn draw_ranged<S: Shader>(
 }
 
 /// [`draw_ranged`] that first skips every cluster of [`cluster::CLUSTER`] triangles whose
-/// faces `state.cull` discards as seen from `viewer` ([`ClusterCones`], made once for this
-/// mesh from the positions `shader` transforms; cones made for other indices are ignored).
-/// The skipped triangles count as culled.
+/// faces `state.cull` discards as seen from `viewer`. `cones` must be made
+/// ([`ClusterCones::new`]) from these `indices` and the positions `shader` transforms: cones
+/// for a different number of triangles are ignored, but cones of other geometry with as many
+/// triangles would skip the wrong clusters (missing pixels; nothing worse). The skipped
+/// triangles count as culled.
 #[allow(clippy::too_many_arguments)]
 pub fn draw_culled<S: Shader>(
     buffers: &mut DrawBuffers,
