@@ -621,15 +621,34 @@ impl<S: Shader> simd::Kernel for TileKernel<'_, '_, S> {
             scratch,
         } = self;
         let mut kept = 0;
+        // The set-up triangles were written long before (a segment's outgrow the cache) and
+        // a tile reads a sparse subset: fetch a few ahead. With more than one thread, also
+        // the points and the first few, and non-temporally: each is read once a tile, and
+        // the next segment's front end rewrites the lines, perhaps on the other core, which
+        // must first take back lines kept in this core's caches. On this VM, when its two
+        // vCPUs are placed far apart (a core-to-core round trip of ~470 ns instead of ~110),
+        // that took the 4.19 M-triangle sphere's 2-thread frame from ~40 to ~60 ms; ~44 with
+        // these hints, which cost nothing measurable when the vCPUs are close. On one thread
+        // the lines are rewritten where they are: kept (non-temporal cost ~2 % there), and
+        // the points left to the hardware prefetcher.
+        let once = par::threads() > 1;
+        let fetch = |ch: &Chunk<S::Varyings, S::Face>, k: u32| {
+            if k & POINT == 0 {
+                simd::prefetch(&ch.tris[k as usize], once);
+            } else if once {
+                simd::prefetch(&ch.points[(k & !POINT) as usize], true);
+            }
+        };
         for ch in front {
             let list = &ch.bins.lists[tile];
+            if once {
+                for &k in list.iter().take(PREFETCH) {
+                    fetch(ch, k);
+                }
+            }
             for (j, &k) in list.iter().enumerate() {
-                // The set-up triangles were written long before (a segment's outgrow the
-                // cache) and a tile reads a sparse subset: fetch a few ahead.
                 if let Some(&ahead) = list.get(j + PREFETCH) {
-                    if ahead & POINT == 0 {
-                        simd::prefetch(&ch.tris[ahead as usize]);
-                    }
+                    fetch(ch, ahead);
                 }
                 kept += if k & POINT != 0 {
                     let p = &ch.points[(k & !POINT) as usize];

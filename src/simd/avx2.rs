@@ -81,15 +81,23 @@ unsafe fn opaque(mut v: __m256) -> __m256 {
     v
 }
 
-/// [`super::prefetch`]: one `prefetcht0` per cache line of `*r`.
+/// [`super::prefetch`]: one prefetch every 64 bytes of `*r`; `prefetchnta` when `once`,
+/// else `prefetcht0`.
 #[inline(always)]
-pub(super) fn prefetch<T>(r: &T) {
+pub(super) fn prefetch<T>(r: &T, once: bool) {
     let p = (r as *const T).cast::<i8>();
-    for line in (0..std::mem::size_of::<T>()).step_by(64) {
-        // SAFETY: `prefetcht0` is SSE, which every x86-64 CPU has (not the AVX2 argument of
-        // the module); it never faults and changes no memory, and the address stays inside
-        // `*r` anyway.
-        unsafe { _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(line)) };
+    for offset in (0..std::mem::size_of::<T>()).step_by(64) {
+        let line = p.wrapping_add(offset);
+        // SAFETY: both prefetches are SSE, which every x86-64 CPU has (not the AVX2 argument
+        // of the module); they never fault and change no memory, and the address stays
+        // inside `*r` anyway.
+        unsafe {
+            if once {
+                _mm_prefetch::<_MM_HINT_NTA>(line)
+            } else {
+                _mm_prefetch::<_MM_HINT_T0>(line)
+            }
+        };
     }
 }
 

@@ -17,14 +17,15 @@ use std::sync::atomic::{AtomicU8, Ordering};
 
 pub use base::Base;
 
-/// A hint that `r` will be read soon: starts fetching its cache lines into the cache. No
-/// effect on results; a no-op off x86-64.
+/// A hint that `r` will be read soon: starts fetching its cache lines into the cache; with
+/// `once`, into the nearest cache only, not to be kept in the others (non-temporal: for data
+/// read once and then rewritten elsewhere). No effect on results; a no-op off x86-64.
 #[inline(always)]
-pub fn prefetch<T>(r: &T) {
+pub fn prefetch<T>(r: &T, once: bool) {
     #[cfg(target_arch = "x86_64")]
-    avx2::prefetch(r);
+    avx2::prefetch(r, once);
     #[cfg(not(target_arch = "x86_64"))]
-    let _ = r;
+    let _ = (r, once);
 }
 
 /// A token for an instruction set: the only way to make its vectors.
