@@ -22,7 +22,8 @@
 # render.py is patched to the common normalize(-1,1,1); timing is unaffected either way).
 #
 # Writes to the results folder: raw.jsonl (one line per renderer run, the renderer's own JSON
-# under "result"), table.md (the tables, machine load, versions), compare.txt (image metrics),
+# under "result", the core-to-core round trip measured just before it as core_rtt_ns, see
+# core_rtt.rs), table.md (the tables, machine load, versions), compare.txt (image metrics),
 # images/ (the 32x64-sphere images of all three renderers).
 set -euo pipefail
 
@@ -45,7 +46,7 @@ while (($#)); do
     --frames) FRAMES="${2:?--frames needs a number}"; shift ;;
     --repeat) REPEAT="${2:?--repeat needs a number}"; shift ;;
     --out) OUT="${2:?--out needs a folder}"; shift ;;
-    -h|--help) sed -n '2,26p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,27p' "$0"; exit 0 ;;
     *) echo "run.sh: unknown argument $1 (try --help)" >&2; exit 2 ;;
   esac
   shift
@@ -105,6 +106,10 @@ EUC="$EUC_TARGET/release/euc-peer"
 log "building illume (RUSTFLAGS='$FLAGS', target dir $ILLUME_TARGET)"
 (cd "$REPO" && CARGO_TARGET_DIR="$ILLUME_TARGET" cargo build --release) >&2
 ILLUME="$ILLUME_TARGET/release/illume"
+# The core-to-core round trip, recorded before every run: the vCPUs' placement of the moment.
+RTT="$SCRATCH/core_rtt"
+log "building the core-to-core probe ($HERE/core_rtt.rs)"
+rustc -O --edition 2021 -o "$RTT" "$HERE/core_rtt.rs" >&2
 
 # ---- 4. meshes: every renderer reads the same OBJ files ----
 SPHERES=(32x64 256x512)
@@ -129,31 +134,32 @@ W=1920; H=1080
 START_UPTIME="$(uptime)"
 log "start: $START_UPTIME"
 
-# record RENDERER MESH MODE THREADS JSON_OR_EMPTY ERR
+# record RENDERER MESH MODE THREADS JSON_OR_EMPTY ERR RTT_NS
 record() {
   local load1; load1="$(cut -d' ' -f1 /proc/loadavg)"
   if [ -n "$5" ]; then
-    printf '{"renderer":"%s","mesh":"%s","mode":"%s","threads":%s,"load1":%s,"result":%s}\n' \
-      "$1" "$2" "$3" "$4" "$load1" "$5" >> "$RAW"
+    printf '{"renderer":"%s","mesh":"%s","mode":"%s","threads":%s,"load1":%s,"core_rtt_ns":%s,"result":%s}\n' \
+      "$1" "$2" "$3" "$4" "$load1" "$7" "$5" >> "$RAW"
   else
-    printf '{"renderer":"%s","mesh":"%s","mode":"%s","threads":%s,"load1":%s,"error":%s}\n' \
-      "$1" "$2" "$3" "$4" "$load1" "$("$PY" -c 'import json,sys; print(json.dumps(sys.argv[1]))' "$6")" >> "$RAW"
+    printf '{"renderer":"%s","mesh":"%s","mode":"%s","threads":%s,"load1":%s,"core_rtt_ns":%s,"error":%s}\n' \
+      "$1" "$2" "$3" "$4" "$load1" "$7" "$("$PY" -c 'import json,sys; print(json.dumps(sys.argv[1]))' "$6")" >> "$RAW"
   fi
 }
 
 # run RENDERER MESH MODE THREADS -- command...   (its last stdout line must be its JSON)
 run() {
   local r="$1" m="$2" mode="$3" t="$4"; shift 5
-  local so se rc=0
+  local so se rc=0 rtt
+  rtt="$("$RTT" | "$PY" -c 'import json,sys; print(json.load(sys.stdin)["core_rtt_ns"])')"
   so="$(mktemp)"; se="$(mktemp)"
   "$@" > "$so" 2> "$se" || rc=$?
   local line; line="$(tail -n 1 "$so")"
   if [ $rc = 0 ] && [ "${line:0:1}" = "{" ]; then
-    record "$r" "$m" "$mode" "$t" "$line" ""
-    log "$(printf '%-17s %-7s %d thr  %-8s %s ms' "$m" "$mode" "$t" "$r" \
-      "$("$PY" -c 'import json,sys; d=json.loads(sys.argv[1]); print(d.get("median_frame_ms", d.get("ms_median")))' "$line")")"
+    record "$r" "$m" "$mode" "$t" "$line" "" "$rtt"
+    log "$(printf '%-17s %-7s %d thr  %-8s %s ms  (core round trip %s ns)' "$m" "$mode" "$t" "$r" \
+      "$("$PY" -c 'import json,sys; d=json.loads(sys.argv[1]); print(d.get("median_frame_ms", d.get("ms_median")))' "$line")" "$rtt")"
   else
-    record "$r" "$m" "$mode" "$t" "" "exit $rc: $(tail -n 3 "$se" | tr '\n' ' ')"
+    record "$r" "$m" "$mode" "$t" "" "exit $rc: $(tail -n 3 "$se" | tr '\n' ' ')" "$rtt"
     log "$m $mode $t $r FAILED (exit $rc): $(tail -n 3 "$se")"
   fi
   rm -f "$so" "$se"

@@ -6,6 +6,8 @@
       median frame time of illume, llvmpipe and euc and illume / the faster peer; then the
       1 -> 2 thread scaling. A renderer run more than once for a row (run.sh --repeat) gets the
       median of its runs' medians (of the lower two of an even count: a real run's figure).
+      The scaling table also splits illume's 2-thread runs by the core-to-core round trip
+      measured before each (run.sh's core_rtt probe): vCPUs close (< 250 ns) or far apart.
       Standard library only.
   summarize.py unbackground A.png B.png OUT_A.png OUT_B.png
       Sets each image's background (every pixel equal to its corner pixel) to black, so
@@ -33,6 +35,15 @@ def frame_ms(recs):
     if not ms or any(m is None for m in ms):
         return None
     return sorted(ms)[(len(ms) - 1) // 2]
+
+
+# A core-to-core round trip below this means the two vCPUs were placed close (one L3).
+CLOSE_NS = 250.0
+
+
+def rtts(recs):
+    """The core-to-core round trips (ns) measured before these runs, where recorded."""
+    return [r["core_rtt_ns"] for r in recs if r.get("core_rtt_ns") is not None]
 
 
 def failed(recs):
@@ -72,8 +83,9 @@ def table(args):
     if args.header:
         out += ["```"] + open(args.header).read().rstrip("\n").splitlines() + ["```", ""]
     out.append("| mesh | triangles | mode | threads | illume ms | llvmpipe ms | euc ms "
-               "| illume / faster peer | load (1 min) | others' CPU ms/frame |")
-    out.append("|---|---:|---|---:|---:|---:|---:|---:|---:|---:|")
+               "| illume / faster peer | load (1 min) | others' CPU ms/frame "
+               "| core round trip ns (illume runs) |")
+    out.append("|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---|")
     tri_note = []
     for k in order:
         mesh, mode, t = k
@@ -101,9 +113,11 @@ def table(args):
         lp = [(d.get("result") or {}).get("foreign_cpu_ms_per_frame") for d in recs.get("llvmpipe", [])]
         lp = [x for x in lp if x is not None]
         foreign = max(lp) if lp else None
-        out.append("| %s | %s | %s | %d | %s | %s | %s | %s | %.2f | %s |" % (
+        trips = " / ".join("%.0f" % x for x in rtts(recs.get("illume", []))) or "—"
+        out.append("| %s | %s | %s | %d | %s | %s | %s | %s | %.2f | %s | %s |" % (
             mesh, "{:,}".format(ntri) if ntri is not None else "—", mode, t,
-            cells[0], cells[1], cells[2], ratio, load, "—" if foreign is None else "%.0f" % foreign))
+            cells[0], cells[1], cells[2], ratio, load, "—" if foreign is None else "%.0f" % foreign,
+            trips))
     out.append("")
     runs = max(len(v) for recs in rows.values() for v in recs.values())
     if runs > 1:
@@ -124,8 +138,8 @@ def table(args):
     out.append("")
     out.append("Scaling, 1 → 2 threads (frame time at 1 thread / at 2 threads; 2.00 is perfect):")
     out.append("")
-    out.append("| mesh | mode | illume | llvmpipe |")
-    out.append("|---|---|---:|---:|")
+    out.append("| mesh | mode | illume | llvmpipe | illume, vCPUs close | illume, vCPUs far |")
+    out.append("|---|---|---:|---:|---:|---:|")
     seen = set()
     for mesh, mode, _ in order:
         if (mesh, mode) in seen:
@@ -137,7 +151,22 @@ def table(args):
             b = rows.get((mesh, mode, 2), {}).get(r)
             x, y = (frame_ms(a) if a else None), (frame_ms(b) if b else None)
             cells.append("%.2f×" % (x / y) if x and y else "—")
-        out.append("| %s | %s | %s | %s |" % (mesh, mode, cells[0], cells[1]))
+        # illume's 2-thread runs by the placement measured just before each.
+        one = rows.get((mesh, mode, 1), {}).get("illume")
+        two = rows.get((mesh, mode, 2), {}).get("illume") or []
+        x = frame_ms(one) if one else None
+        for close in (True, False):
+            part = [d for d in two if d.get("core_rtt_ns") is not None
+                    and (d["core_rtt_ns"] < CLOSE_NS) == close]
+            y = frame_ms(part) if part else None
+            cells.append("%.2f× (%d of %d runs)" % (x / y, len(part), len(two)) if x and y else
+                         "— (0 of %d runs)" % len(two))
+        out.append("| %s | %s | %s | %s | %s | %s |" % (mesh, mode, *cells))
+    out.append("")
+    out.append("Core round trip: two threads handing a cache line back and forth (core_rtt.rs), "
+               "measured before every run. On a VM the vCPUs' placement changes now and then; "
+               "close (< %.0f ns) they share a cache, far apart every line one thread writes "
+               "and the other reads costs the longer trip." % CLOSE_NS)
     if args.compare:
         out += ["", "Image cross-check (sphere 32×64, 1 thread; `illume compare`):", "", "```"]
         out += open(args.compare).read().rstrip("\n").splitlines() + ["```"]
