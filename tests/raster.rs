@@ -788,7 +788,7 @@ fn precomputed_index_ranges_give_the_draws_pixels() {
 
 /// Gouraud with its varyings on demand (the vertex stage computes positions, the front end
 /// lights a group of vertices when a kept triangle first needs it) gives the pixels of the
-/// same shader with every vertex lit up front, for 1 and 2 threads.
+/// same shader with every vertex lit up front (as `GouraudShader` is), for 1 and 2 threads.
 #[test]
 fn varyings_on_demand_give_the_pixels_of_eager_varyings() {
     use illume::pipeline::{draw, RasterState};
@@ -796,24 +796,30 @@ fn varyings_on_demand_give_the_pixels_of_eager_varyings() {
     use illume::simd::Isa;
     use illume::{Material, Object, Scene};
 
-    /// `GouraudShader` with every vertex lit by the vertex stage.
-    struct Eager<'a>(GouraudShader<'a>);
-    impl Shader for Eager<'_> {
+    /// `GouraudShader` with its vertices lit on demand.
+    struct Lazy<'a>(GouraudShader<'a>);
+    impl Shader for Lazy<'_> {
         type Varyings = Vec3;
         type Face = ();
-        const VARYINGS_ON_DEMAND: bool = false;
+        const VARYINGS_ON_DEMAND: bool = true;
         fn vertex(&self, i: u32) -> (Vec4, Vec3) {
             self.0.vertex(i)
         }
         fn vertices<A: Isa>(&self, isa: A, i: [u32; LANES], v: &mut [Vec3; LANES]) -> [A::F; 4] {
             self.0.vertices(isa, i, v)
         }
+        fn positions<A: Isa>(&self, isa: A, i: [u32; LANES]) -> [A::F; 4] {
+            self.0.positions(isa, i)
+        }
+        fn varyings<A: Isa>(&self, isa: A, i: [u32; LANES], v: &mut [Vec3; LANES]) {
+            self.0.varyings(isa, i, v)
+        }
         fn face(&self, _: [u32; 3]) {}
         fn fragment(&self, c: &Vec3, f: &()) -> Vec3 {
             self.0.fragment(c, f)
         }
     }
-    const { assert!(GouraudShader::VARYINGS_ON_DEMAND) };
+    const { assert!(!GouraudShader::VARYINGS_ON_DEMAND) };
     // A dense sphere: more than one segment of triangles, with index locality.
     let mesh = illume::scene::primitives::uv_sphere(200, 400);
     assert!(mesh.indices.len() > 1 << 17);
@@ -834,16 +840,16 @@ fn varyings_on_demand_give_the_pixels_of_eager_varyings() {
     let n = mesh.positions.len();
     let state = RasterState::default();
     let lazy = |fb: &mut Framebuffer| {
-        draw(fb, &GouraudShader::new(inputs), n, &mesh.indices, &state);
-    };
-    let eager = |fb: &mut Framebuffer| {
         draw(
             fb,
-            &Eager(GouraudShader::new(inputs)),
+            &Lazy(GouraudShader::new(inputs)),
             n,
             &mesh.indices,
             &state,
         );
+    };
+    let eager = |fb: &mut Framebuffer| {
+        draw(fb, &GouraudShader::new(inputs), n, &mesh.indices, &state);
     };
     let want = image(&eager, 1);
     let lit = want.iter().filter(|p| p.x > 0.0).count();

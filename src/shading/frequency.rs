@@ -293,9 +293,11 @@ impl Shader for FlatShader<'_> {
 impl Shader for GouraudShader<'_> {
     type Varyings = Vec3;
     type Face = ();
-    /// Lighting a vertex costs far more than checking whether its group is lit: only the
-    /// groups of vertices that kept triangles use are lit (on the 4.19 M-triangle sphere 23 %).
-    const VARYINGS_ON_DEMAND: bool = true;
+    // Lit by the vertex stage, not on demand: cluster culling already spares it the groups
+    // of back-facing clusters, and checking a group's lock per vertex in the front end cost
+    // more than the rest saved (4.19 M-triangle sphere, 1 thread: 74.7–74.9 → 68.7–72.9 ms),
+    // and its lines crossed between the cores at every frame (2 threads, vCPUs far apart:
+    // 60.5 → 52.7 ms).
     const CHEAP: bool = true;
     // Deferred (the default), although its "shading" is only the interpolated colour: the
     // block row then stores three components, and the tile's colour is written once per
