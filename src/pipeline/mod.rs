@@ -538,7 +538,7 @@ fn front_pass<'a, S: Shader>(
         tiles_x: fb.tiles_x(),
         cull: state.cull,
     };
-    par::for_each_mut(&mut front[..chunks], |c, ch| {
+    par::for_each_mut_local(&mut front[..chunks], |c, ch| {
         let range = c * per..((c + 1) * per).min(indices.len());
         ch.bins.reset(tiles);
         front_end(shader, verts, &indices[range], c * per, skip, target, ch)

@@ -61,7 +61,12 @@ where
         .collect();
     #[cfg(feature = "parallel")]
     if threads() > 1 {
-        return shared_out(work, &homes, threads(), init, f);
+        return shared_out(work, &homes, threads(), init, |t, (i, a, b, c)| {
+            (i, f(t, i, a, b, c))
+        })
+        .into_iter()
+        .map(|(_, r)| r)
+        .collect();
     }
     let mut t = init();
     work.into_iter()
@@ -69,19 +74,19 @@ where
         .collect()
 }
 
-/// [`for_each_active_chunk`]'s work on more than one thread.
+/// The work items on more than one thread: item `j` goes first to worker `homes[j]` modulo
+/// `threads`, which takes its own items in order, then helps with what is left of the
+/// others'. Returns `(j, f(state, work[j]))` in increasing `j`.
 #[cfg(feature = "parallel")]
-fn shared_out<A, B, C, R, T>(
-    work: Vec<ChunkItem<'_, A, B, C>>,
+fn shared_out<W, R, T>(
+    work: Vec<W>,
     homes: &[usize],
     threads: usize,
     init: impl Fn() -> T + Sync,
-    f: impl Fn(&mut T, usize, &mut [A], &mut [B], &mut C) -> R + Sync,
+    f: impl Fn(&mut T, W) -> R + Sync,
 ) -> Vec<(usize, R)>
 where
-    A: Send,
-    B: Send,
-    C: Send,
+    W: Send,
     R: Send,
 {
     use std::sync::atomic::{AtomicUsize, Ordering};
@@ -92,8 +97,7 @@ where
     }
     // Every worker runs one copy (`broadcast`): its own list first, then the others'. Each
     // item is taken exactly once (the cursors), its borrow behind a lock never contended.
-    let items: Vec<Mutex<Option<ChunkItem<'_, A, B, C>>>> =
-        work.into_iter().map(|w| Mutex::new(Some(w))).collect();
+    let items: Vec<Mutex<Option<W>>> = work.into_iter().map(|w| Mutex::new(Some(w))).collect();
     let cursors: Vec<AtomicUsize> = (0..threads).map(|_| AtomicUsize::new(0)).collect();
     let results = Mutex::new(Vec::with_capacity(items.len()));
     rayon::broadcast(|ctx| {
@@ -104,11 +108,11 @@ where
             let l = (me + k) % threads;
             while let Some(&item) = lists[l].get(cursors[l].fetch_add(1, Ordering::Relaxed)) {
                 let taken = items[item].lock().map(|mut x| x.take());
-                let Ok(Some((i, a, b, c))) = taken else {
+                let Ok(Some(w)) = taken else {
                     unreachable!("each item is taken once, by the worker whose cursor hit it")
                 };
                 let t = state.get_or_insert_with(&init);
-                done.push((i, f(t, i, a, b, c)));
+                done.push((item, f(t, w)));
             }
         }
         results
@@ -123,41 +127,21 @@ where
     r
 }
 
-/// Calls `f(i, a_chunk_i, b_chunk_i)` for the chunks of `size` items of two slices of the
-/// same length (the last may be shorter), in parallel when enabled.
-pub fn for_each_chunk_mut2<A: Send, B: Send, F: Fn(usize, &mut [A], &mut [B]) + Sync + Send>(
-    a: &mut [A],
-    b: &mut [B],
-    size: usize,
-    f: F,
-) {
-    debug_assert_eq!(a.len(), b.len());
+/// Calls `f(i, &mut items[i])` for every item, in parallel when enabled, the items in
+/// contiguous runs per worker: item `i` goes first to worker `i · threads / len`, which
+/// helps with the others' once its own are done. Two calls over lists of proportional
+/// length (a segment's vertex groups, then the chunks of triangles using them) thus put
+/// related items on the same core, and what the first wrote is read from its own cache.
+pub fn for_each_mut_local<T: Send, F: Fn(usize, &mut T) + Sync + Send>(items: &mut [T], f: F) {
     #[cfg(feature = "parallel")]
-    {
-        a.par_chunks_mut(size)
-            .zip(b.par_chunks_mut(size))
-            .enumerate()
-            .for_each(|(i, (x, y))| f(i, x, y));
+    if threads() > 1 && items.len() > 1 {
+        let n = items.len();
+        let homes: Vec<usize> = (0..n).map(|i| i * threads() / n).collect();
+        let work: Vec<(usize, &mut T)> = items.iter_mut().enumerate().collect();
+        shared_out(work, &homes, threads(), || (), |_, (i, t)| f(i, t));
+        return;
     }
-    #[cfg(not(feature = "parallel"))]
-    {
-        a.chunks_mut(size)
-            .zip(b.chunks_mut(size))
-            .enumerate()
-            .for_each(|(i, (x, y))| f(i, x, y));
-    }
-}
-
-/// Calls `f(i, &mut items[i])` for every item, in parallel when enabled.
-pub fn for_each_mut<T: Send, F: Fn(usize, &mut T) + Sync + Send>(items: &mut [T], f: F) {
-    #[cfg(feature = "parallel")]
-    {
-        items.par_iter_mut().enumerate().for_each(|(i, t)| f(i, t));
-    }
-    #[cfg(not(feature = "parallel"))]
-    {
-        items.iter_mut().enumerate().for_each(|(i, t)| f(i, t));
-    }
+    items.iter_mut().enumerate().for_each(|(i, t)| f(i, t));
 }
 
 /// Runs `f` with the current pool's other workers kept awake: each polls for the pool's work
@@ -296,6 +280,31 @@ mod tests {
 #[cfg(all(test, feature = "parallel"))]
 mod chunk_tests {
     use super::*;
+
+    /// Every item is visited exactly once, with its own index, on 1, 2 and 3 threads and for
+    /// fewer items than threads.
+    #[test]
+    fn local_runs_visit_each_item_once() {
+        for threads in [1, 2, 3] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            for n in [0, 1, 2, 5, 64] {
+                let mut items: Vec<(usize, u32)> = (0..n).map(|i| (i * 10, 0)).collect();
+                pool.install(|| {
+                    for_each_mut_local(&mut items, |i, it| {
+                        assert_eq!(it.0, i * 10, "item {i} got another's");
+                        it.1 += 1;
+                    })
+                });
+                assert!(
+                    items.iter().all(|it| it.1 == 1),
+                    "{threads} threads, {n} items"
+                );
+            }
+        }
+    }
 
     /// Every active chunk is handed out exactly once, with its own items, results come back
     /// in increasing index, and the per-worker state is never shared — on 1, 2 and 3 threads.

@@ -228,11 +228,11 @@ pub fn run<S: Shader>(
         out.on_demand.clear();
         out.var
             .resize(groups, [S::Varyings::from_components(|_| 0.0); LANES]);
-        super::par::for_each_chunk_mut2(screen, &mut out.var, 2, stage);
+        in_parts(screen, &mut out.var, stage);
     } else {
         out.var.clear();
         out.on_demand.resize_with(groups, OnceLock::new);
-        super::par::for_each_chunk_mut2(screen, &mut out.on_demand, 2, |p, screen, lazy| {
+        in_parts(screen, &mut out.on_demand, |p, screen, lazy| {
             // Varyings left from the previous range are forgotten.
             for l in lazy {
                 l.take();
@@ -242,6 +242,37 @@ pub fn run<S: Shader>(
     }
     // The padding of the last group goes: `screen` holds exactly the range.
     out.screen.truncate(range.len());
+}
+
+/// Calls `f(p, screen pair, var pair)` for each pair `p` of groups, in contiguous parts laid
+/// out over the workers as the front end's chunks are ([`super::par::for_each_mut_local`]):
+/// with index locality, a chunk's triangles then find most of their vertices in the cache of
+/// the core that computed them.
+fn in_parts<B: Send>(
+    screen: &mut [[ScreenVertex; LANES]],
+    var: &mut [B],
+    f: impl Fn(usize, &mut [[ScreenVertex; LANES]], &mut [B]) + Sync + Send,
+) {
+    debug_assert_eq!(screen.len(), var.len());
+    let pairs = screen.len().div_ceil(2);
+    let parts = pairs.min(16 * super::par::threads());
+    let mut work = Vec::with_capacity(parts);
+    let (mut s, mut v) = (screen, var);
+    let mut done = 0;
+    for k in 0..parts {
+        let end = (k + 1) * pairs / parts;
+        let n = ((end - done) * 2).min(s.len());
+        let (s0, s1) = s.split_at_mut(n);
+        let (v0, v1) = v.split_at_mut(n);
+        work.push((done, s0, v0));
+        (s, v) = (s1, v1);
+        done = end;
+    }
+    super::par::for_each_mut_local(&mut work, |_, (first, s, v)| {
+        for (j, (sp, vp)) in s.chunks_mut(2).zip(v.chunks_mut(2)).enumerate() {
+            f(*first + j, sp, vp)
+        }
+    });
 }
 
 /// One or two groups of [`LANES`] vertices through the shader and onto the screen (see
