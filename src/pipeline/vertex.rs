@@ -103,9 +103,9 @@ pub fn to_screen_soa<A: Isa>(
 /// Vertices after the vertex stage: every vertex's screen position, and the varyings in groups
 /// of [`LANES`] (the last group padded) — computed by the vertex stage, or only when a kept
 /// triangle first needs them ([`Vertices::var`]): most vertices of a dense mesh belong only to
-/// back faces or to triangles that cover no sample, and per-vertex work on them (Gouraud's
-/// lighting) would be wasted. The front end reads every triangle's screen positions but the
-/// varyings only of the few it keeps.
+/// back faces or to triangles that cover no sample, and costly per-vertex work on them (a
+/// shader's lighting) would be wasted. The front end reads every triangle's screen positions
+/// but the varyings only of the few it keeps.
 pub struct Vertices<V> {
     /// The screen positions, vertex by vertex (`range.start + k` at `k`, exactly
     /// `range.len()` of them between draws) and apart from the varyings: one bounds check

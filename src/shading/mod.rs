@@ -70,7 +70,9 @@ pub trait Shader: Sync {
     /// computes only positions ([`Shader::positions`]), and a group of vertices gets its
     /// varyings ([`Shader::varyings`]) when a kept triangle first needs them — right when
     /// they cost much more than that check (per-vertex lighting), since most vertices of a
-    /// dense mesh belong only to back faces or to triangles that cover no sample. The image
+    /// dense mesh belong only to back faces or to triangles that cover no sample. Cluster
+    /// culling ([`draw_culled`](crate::pipeline::draw_culled)) already spares the vertex stage
+    /// the groups of back-facing clusters: `GouraudShader` measured faster without. The image
     /// is the same either way.
     const VARYINGS_ON_DEMAND: bool = false;
 
