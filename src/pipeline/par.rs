@@ -63,10 +63,7 @@ where
     if threads() > 1 {
         return shared_out(work, &homes, threads(), init, |t, (i, a, b, c)| {
             (i, f(t, i, a, b, c))
-        })
-        .into_iter()
-        .map(|(_, r)| r)
-        .collect();
+        });
     }
     let mut t = init();
     work.into_iter()
@@ -76,7 +73,7 @@ where
 
 /// The work items on more than one thread: item `j` goes first to worker `homes[j]` modulo
 /// `threads`, which takes its own items in order, then helps with what is left of the
-/// others'. Returns `(j, f(state, work[j]))` in increasing `j`.
+/// others'. Returns `f(state, work[j])` in increasing `j`.
 #[cfg(feature = "parallel")]
 fn shared_out<W, R, T>(
     work: Vec<W>,
@@ -84,7 +81,7 @@ fn shared_out<W, R, T>(
     threads: usize,
     init: impl Fn() -> T + Sync,
     f: impl Fn(&mut T, W) -> R + Sync,
-) -> Vec<(usize, R)>
+) -> Vec<R>
 where
     W: Send,
     R: Send,
@@ -124,7 +121,7 @@ where
         .into_inner()
         .unwrap_or_else(std::sync::PoisonError::into_inner);
     r.sort_unstable_by_key(|x| x.0);
-    r
+    r.into_iter().map(|(_, r)| r).collect()
 }
 
 /// Calls `f(i, &mut items[i])` for every item, in parallel when enabled, the items in
@@ -281,15 +278,19 @@ mod tests {
 mod chunk_tests {
     use super::*;
 
+    fn pool(threads: usize) -> rayon::ThreadPool {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+    }
+
     /// Every item is visited exactly once, with its own index, on 1, 2 and 3 threads and for
     /// fewer items than threads.
     #[test]
     fn local_runs_visit_each_item_once() {
         for threads in [1, 2, 3] {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap();
+            let pool = pool(threads);
             for n in [0, 1, 2, 5, 64] {
                 let mut items: Vec<(usize, u32)> = (0..n).map(|i| (i * 10, 0)).collect();
                 pool.install(|| {
@@ -311,10 +312,7 @@ mod chunk_tests {
     #[test]
     fn active_chunks_are_each_done_once_in_order() {
         for threads in [1, 2, 3] {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap();
+            let pool = pool(threads);
             let n = 97;
             let mut a: Vec<u32> = (0..(n * 4) as u32).collect();
             let mut b = vec![0u8; n * 2];
