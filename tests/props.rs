@@ -307,27 +307,39 @@ proptest! {
     /// Wherever T covers a pixel, T′ must cover it too with the same interpolated varying
     /// (attributes are linear in clip space, so perspective-correct interpolation of T′'s
     /// extrapolated attributes gives T's) and the same depth.
+    ///
+    /// z comes from a perspective projection, z = A·w − B with the near plane at w = 1/4 and
+    /// the far one at w = 4 (an affine relation, so T′ keeps it). With z drawn independently
+    /// of w the near plane could cut T′ where w → 0 (w = 0.01 in the case that failed in
+    /// CI), and there the 1/512-px snapping of the cut corner, weighted by its 1/w, moves
+    /// what T's pixels see by more than a bound in terms of T alone: at s = 5000, 3 of 19 780
+    /// random cases exceeded it even with 2.5× its f32 term; with z from a projection, none
+    /// of 9 900 at each of s = 1.5, 60, 300 and 5000. A camera's near plane keeps w ≥ near.
     #[test]
     fn clipped_and_unclipped_renders_agree(
-        t in prop::array::uniform3((30f32..98.0, 30f32..98.0, 0.2f32..0.8, 0.5f32..2.0)),
+        t in prop::array::uniform3((30f32..98.0, 30f32..98.0, 0.5f32..2.0)),
         s in prop_oneof![Just(1.5f32), Just(4.0), 10f32..60.0, Just(300.0), Just(5000.0)],
     ) {
         let (w, h) = (128, 128);
         // Snapping to the 1/256 grid moves T's and T′'s (clipped) vertices by up to 1/512 px
-        // each, which shifts what a pixel sees by up to |∇attribute|·(1/256) px. Bound the
-        // gradient of the barycentric weights on screen: |opposite edge| / (2·area) per pixel,
-        // times 4 for the perspective (w varies by at most 4×).
-        let q = t.map(|(x, y, _, _)| glam::Vec2::new(x, y));
+        // in x and in y, √2/512 px in all, which shifts what a pixel sees by up to
+        // |∇attribute|·√2/256 px. Bound the gradient of the barycentric weights on screen:
+        // |opposite edge| / (2·area) per pixel, times 4 for the perspective (w varies by at
+        // most 4×).
+        let q = t.map(|(x, y, _)| glam::Vec2::new(x, y));
         let area2 = (q[1] - q[0]).perp_dot(q[2] - q[0]).abs();
         prop_assume!(area2 >= 8.0);
         let longest = (0..3).map(|i| (q[(i + 1) % 3] - q[i]).length()).fold(0.0f32, f32::max);
         let grad = 4.0 * longest / area2;
-        // Pixel position + depth + w → clip space (x, y, z scaled by w).
+        // Pixel position + w → clip space (x, y scaled by w; z = A·w − B puts z/w = 0 at
+        // w = near and 1 at w = far).
+        let (near, far) = (0.25f32, 4.0f32);
+        let a = far / (far - near);
         let clip: Vec<Vec4> = t
             .iter()
-            .map(|&(px, py, z, cw)| {
+            .map(|&(px, py, cw)| {
                 let c = to_clip([px as f64, py as f64], w, h);
-                Vec4::new(c.x * cw, c.y * cw, z * cw, cw)
+                Vec4::new(c.x * cw, c.y * cw, a * cw - a * near, cw)
             })
             .collect();
         let var: Vec<Vec3> = vec![Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.0, 0.0, 1.0)];
@@ -350,7 +362,7 @@ proptest! {
             prop_assert!(d.x >= -0.5 || d.y >= -0.5, "pixel ({}, {}) covered by T, missed by T' (s = {})", x, y, s);
             // Plus f32 rounding: T′'s vertices are s times farther out, so the clipper's new
             // vertices (lerped from coordinates of size ~s) carry errors of about 1e-7·s.
-            let tol = 1e-4 + 4e-7 * s + 4.0 * grad / 256.0;
+            let tol = 1e-4 + 4e-7 * s + 4.0 * std::f32::consts::SQRT_2 * grad / 256.0;
             prop_assert!((c - d).abs().max_element() <= tol, "pixel ({}, {}): {} vs {} (s = {})", x, y, c, d, s);
             let (zs, zb) = (small.depth_at(x, y), big.depth_at(x, y));
             prop_assert!((zs - zb).abs() <= tol, "pixel ({}, {}): depth {} vs {} (s = {})", x, y, zs, zb, s);

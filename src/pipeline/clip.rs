@@ -7,7 +7,7 @@
 //! past the screen edges but stay within the guard band are not clipped; the rasterizer's
 //! bounding box clamps them to the viewport.
 
-use glam::Vec4;
+use glam::{DVec3, DVec4, Vec4};
 
 use super::vertex::ClipVertex;
 use crate::shading::Varyings;
@@ -47,14 +47,29 @@ pub const MAX_CLIPPED: usize = 9;
 ///
 /// New vertices are always interpolated *from the inside vertex toward the outside one*, so
 /// an edge shared by two triangles is cut at bit-identical points in both (watertightness).
+///
+/// Hardening: the whole clip runs in f64 and rounds to f32 once, at the end. Per-plane
+/// rounding failed twice: with vertices of very different magnitude (found by
+/// fuzz/triangles: w = 6e-16 on one, x = 3e32 on another) t underflowed f32, the new vertex
+/// landed on the inside vertex, the polygon came out non-convex and its fan pieces overlapped;
+/// and with a triangle 5000× larger than its visible part (props.rs,
+/// `clipped_and_unclipped_renders_agree`) a cut corner's x, lerped from values ~10³ down to
+/// ~64·w with w ~ 10⁻², kept an absolute error of f32 rounding at 10³: the corner sat 0.075 px
+/// off on a 128-px screen (now 2·10⁻⁴) and colours inside were 0.006 from the exact
+/// interpolation (now 0.0024). Varyings are carried as barycentric
+/// weights of the three input vertices (a clipped vertex is a convex combination of them)
+/// and blended once, in f64. f64 costs little: only clipped triangles come here.
 pub fn clip_triangle<V: Varyings>(
     tri: [ClipVertex<V>; 3],
     planes: u8,
     out: &mut [ClipVertex<V>; MAX_CLIPPED],
 ) -> usize {
-    let mut buf_a = [tri[0]; MAX_CLIPPED];
-    let mut buf_b = [tri[0]; MAX_CLIPPED];
-    buf_a[..3].copy_from_slice(&tri);
+    // Position and barycentric weights of each polygon vertex.
+    let mut buf_a = [(DVec4::ZERO, DVec3::ZERO); MAX_CLIPPED];
+    let mut buf_b = buf_a;
+    for (k, (v, e)) in tri.iter().zip([DVec3::X, DVec3::Y, DVec3::Z]).enumerate() {
+        buf_a[k] = (v.pos.as_dvec4(), e);
+    }
     let mut n = 3;
     let (mut src, mut dst) = (&mut buf_a, &mut buf_b);
     for (i, plane) in PLANES.iter().enumerate() {
@@ -62,18 +77,11 @@ pub fn clip_triangle<V: Varyings>(
             continue;
         }
         let mut m = 0;
-        // Hardening (found by fuzz/triangles): distances, t and the new position in f64.
-        // With vertices of very different magnitude (w = 6e-16 on one, x = 3e32 on another)
-        // t underflowed f32 (1e-46 → 0), the new vertex landed on the inside vertex instead
-        // of the plane, the clipped polygon came out non-convex and its fan pieces overlapped
-        // (a pixel shaded twice by one triangle). f64 costs little: only clipped triangles
-        // come here. The result is rounded back to f32 once.
         let plane = plane.as_dvec4();
         for k in 0..n {
             let a = src[k];
             let b = src[(k + 1) % n];
-            let da = plane.dot(a.pos.as_dvec4());
-            let db = plane.dot(b.pos.as_dvec4());
+            let (da, db) = (plane.dot(a.0), plane.dot(b.0));
             let (ina, inb) = (da >= 0.0, db >= 0.0);
             if ina {
                 dst[m] = a;
@@ -83,11 +91,7 @@ pub fn clip_triangle<V: Varyings>(
                 // Inside endpoint first so both triangles sharing this edge agree.
                 let (i_v, o_v, di, do_) = if ina { (a, b, da, db) } else { (b, a, db, da) };
                 let t = di / (di - do_);
-                let (pi, po) = (i_v.pos.as_dvec4(), o_v.pos.as_dvec4());
-                dst[m] = ClipVertex {
-                    pos: (pi + (po - pi) * t).as_vec4(),
-                    var: V::lerp(&i_v.var, &o_v.var, t as f32),
-                };
+                dst[m] = (i_v.0 + (o_v.0 - i_v.0) * t, i_v.1 + (o_v.1 - i_v.1) * t);
                 m += 1;
             }
         }
@@ -97,7 +101,16 @@ pub fn clip_triangle<V: Varyings>(
             return 0;
         }
     }
-    out[..n].copy_from_slice(&src[..n]);
+    for (o, &(pos, w)) in out.iter_mut().zip(&src[..n]) {
+        let var = V::from_components(|c| {
+            let v = tri.map(|t| t.var.component(c) as f64);
+            (w.x * v[0] + w.y * v[1] + w.z * v[2]) as f32
+        });
+        *o = ClipVertex {
+            pos: pos.as_vec4(),
+            var,
+        };
+    }
     n
 }
 
@@ -139,5 +152,44 @@ mod tests {
         ];
         let mut out = [tri[0]; MAX_CLIPPED];
         assert_eq!(clip_triangle(tri, 1, &mut out), 0);
+    }
+
+    /// A triangle 5000× larger than its visible part (the case props.rs found): two planes
+    /// cut it at a corner where w ≈ 0.01 while the input coordinates are ~10³. Each corner of
+    /// the clipped polygon must land where the exact corner is — the point of the triangle's
+    /// plane on both clip planes, solved here in f64 — to well under the 1/256-px snapping
+    /// step on a 128-px screen (64 px per NDC unit). Rounding to f32 after each plane put the
+    /// near/guard-band corner 0.075 px off (now 10⁻⁴).
+    #[test]
+    fn far_cut_corners_are_exact() {
+        let tri = [
+            Vec4::new(-1331.5319, -698.2463, 1154.0676, 2468.6826),
+            Vec4::new(674.53754, 1230.866, 24.84043, -1353.2487),
+            Vec4::new(657.43335, -532.3279, -1177.624, -1112.6372),
+        ]
+        .map(|pos| ClipVertex { pos, var: 0.0f32 });
+        let code = tri.iter().fold(0, |c, v| c | outcode(v.pos));
+        let mut out = [tri[0]; MAX_CLIPPED];
+        let n = clip_triangle(tri, code, &mut out);
+        let p = tri.map(|v| v.pos.as_dvec4());
+        // β with Σβ = 1 and both planes through Σβ·p: a 3×3 solve (Cramer's rule).
+        let corner = |a: DVec4, b: DVec4| {
+            let row = |pl: DVec4| DVec3::new(pl.dot(p[0]), pl.dot(p[1]), pl.dot(p[2]));
+            let m = glam::DMat3::from_cols(row(a), row(b), DVec3::ONE).transpose();
+            let beta = m.inverse() * DVec3::new(0.0, 0.0, 1.0);
+            p[0] * beta.x + p[1] * beta.y + p[2] * beta.z
+        };
+        let screen = |q: DVec4| glam::DVec2::new(q.x / q.w, q.y / q.w) * 64.0;
+        for (a, b) in [(0, 3), (1, 3)] {
+            let want = screen(corner(PLANES[a].as_dvec4(), PLANES[b].as_dvec4()));
+            let got = out[..n]
+                .iter()
+                .map(|v| (screen(v.pos.as_dvec4()) - want).length())
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                got < 1.0 / 2048.0,
+                "planes {a}, {b}: nearest corner {got} px off"
+            );
+        }
     }
 }
