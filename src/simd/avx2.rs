@@ -42,7 +42,7 @@ pub fn run<K: Kernel>(k: K) -> K::Output {
         // SAFETY: `clone` requires the features `detected` just found.
         unsafe { clone(k) }
     } else {
-        k.run(super::Base)
+        super::base(k)
     }
 }
 

@@ -196,6 +196,16 @@ pub fn dispatch<K: Kernel>(k: K) -> K::Output {
     if level() == Level::Avx2 {
         return avx2::run(k);
     }
+    base(k)
+}
+
+/// `k` on [`Base`]. Out of line in debug builds only: there every inlined local keeps a stack
+/// slot of its own, and the tile kernel inlined into each caller of [`dispatch`] took 2.3 MB
+/// of stack, past rayon's 2 MiB worker stacks (`cargo run` aborted) even when the AVX2 clone
+/// ran. Release builds inline it, as before.
+#[cfg_attr(debug_assertions, inline(never))]
+#[cfg_attr(not(debug_assertions), inline(always))]
+pub(crate) fn base<K: Kernel>(k: K) -> K::Output {
     k.run(Base)
 }
 
