@@ -154,3 +154,56 @@ fn bad_files_name_file_and_line() {
         .to_string();
     assert!(err.contains("missing.mtl"), "{err}");
 }
+
+/// A UV sphere written as an OBJ with its faces shuffled (a fixed xorshift permutation) loads
+/// reordered for locality — coherent, the same number of faces — and renders the very pixels
+/// of the shuffled order (a sphere has no two faces at one depth; normals come from the file's
+/// order in both).
+#[test]
+fn scattered_faces_load_reordered_and_render_the_same() {
+    use illume::scene::{primitives::uv_sphere, Mesh, Object, Scene};
+    let mut sphere = uv_sphere(24, 48);
+    let mut r = 0x2545_F491u32;
+    for i in (1..sphere.indices.len()).rev() {
+        r ^= r << 13;
+        r ^= r >> 17;
+        r ^= r << 5;
+        sphere.indices.swap(i, r as usize % (i + 1));
+    }
+    assert!(sphere.is_scattered());
+    // Positions only: the loader derives the normals, as for the reference below.
+    let mut obj = String::new();
+    for p in &sphere.positions {
+        obj += &format!("v {} {} {}\n", p.x, p.y, p.z);
+    }
+    for t in &sphere.indices {
+        let [a, b, c] = t.map(|i| i + 1);
+        obj += &format!("f {a} {b} {c}\n");
+    }
+    let no_mtl = |_: &Path| Err("no MTL".to_string());
+    let loaded = illume::scene::obj::load_obj_bytes(
+        Path::new("shuffled.obj"),
+        obj.as_bytes(),
+        false,
+        no_mtl,
+    )
+    .unwrap();
+    let m = &loaded[0].mesh;
+    assert!(!m.is_scattered());
+    assert_eq!(m.triangle_count(), sphere.triangle_count());
+    sphere.compute_smooth_normals();
+    let material = loaded[0].material.clone();
+    let render = |mesh: Mesh| {
+        let scene = Scene::around(vec![Object::new("s", mesh, material.clone())]).unwrap();
+        let opts = illume::RenderOptions {
+            width: 200,
+            height: 150,
+            ..Default::default()
+        };
+        illume::render(&scene, &opts).unwrap().pixels
+    };
+    assert!(
+        render((**m).clone()) == render(sphere),
+        "reordering changed pixels"
+    );
+}

@@ -29,7 +29,9 @@ fn options() -> tobj::LoadOptions {
 }
 
 /// Loads an OBJ file (and the MTL files it names, relative to it) as one object per OBJ
-/// object/group. `flat` de-indexes the meshes so every face carries its own normal.
+/// object/group. `flat` de-indexes the meshes so every face carries its own normal. A mesh
+/// whose faces come in a scattered order ([`Mesh::is_scattered`]) is put in an order for the
+/// caches ([`Mesh::reordered_for_locality`]; normals are computed before).
 pub fn load_obj_file(path: &Path, flat: bool) -> Result<Vec<Object>> {
     // Regular files of bounded size only (see `read_input`).
     let bytes = super::read_input(path)?;
@@ -157,6 +159,10 @@ pub fn load_obj_bytes(
         })?;
         if !has_normals || mesh.normals.contains(&Vec3::ZERO) {
             mesh.compute_smooth_normals();
+        }
+        // After the normals (their sums would round differently in another order).
+        if mesh.is_scattered() {
+            mesh = mesh.reordered_for_locality();
         }
         if flat {
             mesh = mesh.to_flat();
