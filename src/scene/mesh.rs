@@ -109,7 +109,7 @@ impl Mesh {
     /// their order), vertices renumbered in order of first use (unused ones last). Only the
     /// draw order changes, so only a sample two triangles hit at exactly the same depth can
     /// change colour (the earlier one wins it). The armadillo at 1920×1080, per-fragment, 1
-    /// thread: 20.7 → 13.6 ms a frame (cluster culling skips 17,344 triangles instead of 0).
+    /// thread, alternated: 21.4 → 13.7 ms a frame (cluster culling skips 17,344 triangles, not 0).
     pub fn reordered_for_locality(&self) -> Mesh {
         let Some((lo, hi)) = self.bounds() else {
             return self.clone();
