@@ -254,20 +254,19 @@ fn in_parts<B: Send>(
     f: impl Fn(usize, &mut [[ScreenVertex; LANES]], &mut [B]) + Sync + Send,
 ) {
     debug_assert_eq!(screen.len(), var.len());
-    let pairs = screen.len().div_ceil(2);
-    let parts = pairs.min(16 * super::par::threads());
-    let mut work = Vec::with_capacity(parts);
-    let (mut s, mut v) = (screen, var);
-    let mut done = 0;
-    for k in 0..parts {
-        let end = (k + 1) * pairs / parts;
-        let n = ((end - done) * 2).min(s.len());
-        let (s0, s1) = s.split_at_mut(n);
-        let (v0, v1) = v.split_at_mut(n);
-        work.push((done, s0, v0));
-        (s, v) = (s1, v1);
-        done = end;
-    }
+    // At most 16 parts per thread, each an even number of groups (whole pairs).
+    let per = screen
+        .len()
+        .div_ceil(2)
+        .div_ceil(16 * super::par::threads())
+        .max(1)
+        * 2;
+    let mut work: Vec<_> = screen
+        .chunks_mut(per)
+        .zip(var.chunks_mut(per))
+        .enumerate()
+        .map(|(k, (s, v))| (k * per / 2, s, v))
+        .collect();
     super::par::for_each_mut_local(&mut work, |_, (first, s, v)| {
         for (j, (sp, vp)) in s.chunks_mut(2).zip(v.chunks_mut(2)).enumerate() {
             f(*first + j, sp, vp)

@@ -142,14 +142,10 @@ impl Mesh {
             })
             .collect();
         old_of.extend((0..self.positions.len() as u32).filter(|&i| new_of[i as usize] == u32::MAX));
-        let take = |v: &[Vec3]| old_of.iter().map(|&i| v[i as usize]).collect();
         Mesh {
-            positions: take(&self.positions),
-            normals: take(&self.normals),
-            uvs: self
-                .uvs
-                .as_ref()
-                .map(|uv| old_of.iter().map(|&i| uv[i as usize]).collect()),
+            positions: permuted(&self.positions, &old_of),
+            normals: permuted(&self.normals, &old_of),
+            uvs: self.uvs.as_ref().map(|uv| permuted(uv, &old_of)),
             indices,
         }
     }
@@ -226,6 +222,11 @@ impl Mesh {
         }
         Ok(())
     }
+}
+
+/// `v[old[0]], v[old[1]], …`.
+fn permuted<T: Copy>(v: &[T], old: &[u32]) -> Vec<T> {
+    old.iter().map(|&i| v[i as usize]).collect()
 }
 
 /// The 10 low bits of `x` spread to every third bit (bit k to bit 3k), for a Morton code.
