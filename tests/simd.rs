@@ -1,4 +1,4 @@
-//! The AVX2 clones of the hot loops give the same pixels as the baseline build's code.
+//! The AVX2 and AVX-512 clones of the hot loops give the same pixels as the baseline build's code.
 
 use illume::simd::{set_level, Level};
 use illume::{render, Frequency, RenderOptions, Scene};
@@ -18,22 +18,32 @@ fn bits(scene: &Scene, f: Frequency) -> Vec<u32> {
 }
 
 /// The only test in this binary that changes the level, so nothing else flips it between
-/// the two renders.
+/// the renders. Every level the CPU has (AVX2; AVX2 compiled with AVX-512VL) against the
+/// baseline.
 #[test]
-fn avx2_and_baseline_render_identical_pixels() {
-    if set_level(Level::Avx2) != Level::Avx2 {
+fn every_instruction_set_renders_the_baseline_pixels() {
+    let best = set_level(Level::Avx512);
+    if best == Level::Baseline {
         eprintln!("no AVX2 on this CPU: nothing to compare");
         return;
     }
     let scenes = [Scene::showcase()];
     for scene in &scenes {
         for f in Frequency::ALL {
-            set_level(Level::Avx2);
-            let fast = bits(scene, f);
             set_level(Level::Baseline);
             let base = bits(scene, f);
-            assert!(fast == base, "{f:?}: AVX2 pixels differ from the baseline");
+            for level in [Level::Avx2, Level::Avx512] {
+                if set_level(level) != level {
+                    eprintln!("{level:?}: not on this CPU");
+                    continue;
+                }
+                let fast = bits(scene, f);
+                assert!(
+                    fast == base,
+                    "{f:?}: {level:?} pixels differ from the baseline"
+                );
+            }
         }
     }
-    set_level(Level::Avx2);
+    set_level(best);
 }

@@ -15,7 +15,8 @@ use illume::{Frequency, RenderOptions, Scene};
     about,
     long_about = None,
     after_help = "Environment: ILLUME_SIMD=baseline runs the portable SIMD code (SSE2 on x86-64) instead of the \
-                  AVX2 code chosen at run time on CPUs that have it; the pixels are the same, only the speed differs."
+                  AVX2 code chosen at run time on CPUs that have it (compiled with AVX-512VL on CPUs that have \
+                  AVX-512); ILLUME_SIMD=avx2 stops at AVX2. The pixels are the same, only the speed differs."
 )]
 pub struct Cli {
     #[command(subcommand)]

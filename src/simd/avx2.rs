@@ -3,11 +3,13 @@
 //! Soundness. The intrinsics below are `#[target_feature(enable = "avx"/"avx2")]` functions:
 //! calling one is sound exactly when the CPU supports AVX2 (which implies AVX). Every such call
 //! is made from a method of [`Avx2`] or of a vector type of this module, and neither can exist
-//! without an `Avx2` value: the token's field is private, and the only place that makes one is
-//! [`run`], after [`detected`] returned true; vectors are made only by the token's methods or
-//! from other vectors. So no intrinsic runs on a CPU without AVX2. The `unsafe` blocks
-//! (through [`avx!`]) rest on that argument and nothing else; the one other, in [`prefetch`],
-//! runs an SSE instruction, which needs no token.
+//! without an `Avx2` value: the token's field is private, and the only places that make one are
+//! [`run`] and [`run_512`], after [`detected`] returned true (which [`detected_512`] implies);
+//! vectors are made only by the token's methods or from other vectors. So no intrinsic runs on
+//! a CPU without AVX2. The `unsafe` blocks (through [`avx!`]) rest on that argument and nothing
+//! else; the one other, in [`prefetch`], runs an SSE instruction, which needs no token. The
+//! AVX-512 clone ([`run_512`]) adds no intrinsic: it only lets the compiler use AVX-512VL
+//! encodings for the same operations, and it is entered only after [`detected_512`].
 //!
 //! Each operation mirrors `wide`'s SSE2 implementation instruction for instruction in IEEE
 //! terms (same comparison predicates, the same NaN handling for min/max/clamp, sign-bit xor
@@ -63,6 +65,37 @@ pub fn detected() -> bool {
 #[target_feature(enable = "avx2,popcnt,bmi1,bmi2,lzcnt")]
 #[inline]
 unsafe fn clone<K: Kernel>(k: K) -> K::Output {
+    k.run(Avx2 { _detected: () })
+}
+
+/// Whether the CPU has, besides [`detected`]'s features, AVX-512 F, VL, BW and DQ.
+#[inline]
+pub fn detected_512() -> bool {
+    detected()
+        && std::is_x86_feature_detected!("avx512f")
+        && std::is_x86_feature_detected!("avx512vl")
+        && std::is_x86_feature_detected!("avx512bw")
+        && std::is_x86_feature_detected!("avx512dq")
+}
+
+/// [`run`] with the clone compiled for AVX-512 as well when the CPU has it ([`detected_512`]),
+/// else [`run`] (which falls back to the baseline without AVX2).
+#[inline(always)]
+pub fn run_512<K: Kernel>(k: K) -> K::Output {
+    if detected_512() {
+        // SAFETY: `clone_512` requires the features `detected_512` just found.
+        unsafe { clone_512(k) }
+    } else {
+        run(k)
+    }
+}
+
+/// [`clone`] with AVX-512VL (and F, BW, DQ) enabled as well: the same eight-lane operations,
+/// which the compiler may now encode with 32 vector registers and mask registers. Still no
+/// FMA, so the bits stay the baseline's.
+#[target_feature(enable = "avx2,popcnt,bmi1,bmi2,lzcnt,avx512f,avx512vl,avx512bw,avx512dq")]
+#[inline]
+unsafe fn clone_512<K: Kernel>(k: K) -> K::Output {
     k.run(Avx2 { _detected: () })
 }
 

@@ -4,9 +4,11 @@
 //! AVX2 core's vector width. The hot code (tile rasterization, batch shading) is written once,
 //! generic over an [`Isa`] token, and [`dispatch`] runs it either as [`Base`] — `wide`'s
 //! vectors for the build's target (SSE2; SIMD128 in the web build) — or, on a CPU that has
-//! AVX2, as `Avx2` (`simd::avx2`) inside a function compiled with AVX2 enabled. Both
+//! AVX2, as `Avx2` (`simd::avx2`) inside a function compiled with AVX2 enabled; on a CPU that
+//! also has AVX-512, that same eight-lane code is compiled once more with AVX-512VL enabled
+//! ([`Level::Avx512`]: 32 vector registers instead of 16, and mask registers). All of them
 //! implement every operation with the same IEEE instructions (no fused multiply–add, the same
-//! NaN rules for min/max), so they compute the same bits; a test renders scenes both ways.
+//! NaN rules for min/max), so they compute the same bits; a test renders scenes every way.
 
 #[cfg(target_arch = "x86_64")]
 pub(crate) mod avx2;
@@ -149,6 +151,13 @@ pub enum Level {
     Baseline,
     /// x86-64 with AVX2.
     Avx2,
+    /// x86-64 with AVX2 and AVX-512 (F, VL, BW, DQ): the [`Level::Avx2`] code, still eight
+    /// lanes, compiled with AVX-512VL enabled, so that the shading loops have 32 vector
+    /// registers (fewer spills) and mask registers. Measured on an AMD Zen 5, 1 thread,
+    /// 1920×1080, ten alternated runs: 32×64 sphere per-fragment 7.27 → 6.84 ms (median of
+    /// the runs' medians), 256×512 sphere per-fragment 14.55 → 14.23; per-vertex and the bunny
+    /// within noise.
+    Avx512,
 }
 
 /// 0: not decided yet; otherwise 1 + the `Level` in use.
@@ -157,22 +166,29 @@ static LEVEL: AtomicU8 = AtomicU8::new(0);
 /// The best level this CPU supports.
 fn detect() -> Level {
     #[cfg(target_arch = "x86_64")]
-    if avx2::detected() {
-        return Level::Avx2;
+    {
+        if avx2::detected_512() {
+            return Level::Avx512;
+        }
+        if avx2::detected() {
+            return Level::Avx2;
+        }
     }
     Level::Baseline
 }
 
 /// The level [`dispatch`] uses: the best the CPU supports, unless lowered by [`set_level`]
-/// or by the environment variable `ILLUME_SIMD=baseline` (read once).
+/// or by the environment variable `ILLUME_SIMD` = `baseline` or `avx2` (read once).
 #[inline]
 pub fn level() -> Level {
     match LEVEL.load(Ordering::Relaxed) {
         1 => Level::Baseline,
         2 => Level::Avx2,
+        3 => Level::Avx512,
         _ => {
             let l = match std::env::var("ILLUME_SIMD").as_deref() {
                 Ok("baseline") => Level::Baseline,
+                Ok("avx2") => detect().min(Level::Avx2),
                 _ => detect(),
             };
             LEVEL.store(1 + l as u8, Ordering::Relaxed);
@@ -193,8 +209,10 @@ pub fn set_level(want: Level) -> Level {
 #[inline(always)]
 pub fn dispatch<K: Kernel>(k: K) -> K::Output {
     #[cfg(target_arch = "x86_64")]
-    if level() == Level::Avx2 {
-        return avx2::run(k);
+    match level() {
+        Level::Avx512 => return avx2::run_512(k),
+        Level::Avx2 => return avx2::run(k),
+        Level::Baseline => {}
     }
     base(k)
 }
@@ -314,6 +332,11 @@ mod tests {
             } else {
                 eprintln!("no AVX2 on this CPU: only the baseline ran");
             }
+            if avx2::detected_512() {
+                assert_eq!(avx2::run_512(Table), base);
+            } else {
+                eprintln!("no AVX-512 on this CPU: its clone did not run");
+            }
         }
         // Spot checks against scalar Rust on the baseline (NaN rules as documented).
         let a = [1.0f32, -0.0, f32::NAN, 2.0, 0.25, -3.0, 1e-40, 5.0];
@@ -368,11 +391,17 @@ mod tests {
         if avx2::detected() {
             assert_eq!(avx2::run(StoreLanes), want);
         }
+        #[cfg(target_arch = "x86_64")]
+        if avx2::detected_512() {
+            assert_eq!(avx2::run_512(StoreLanes), want);
+        }
     }
 
     #[test]
     fn level_never_exceeds_the_cpu() {
         assert!(level() <= detect());
         assert!(set_level(Level::Avx2) <= detect());
+        assert!(set_level(Level::Avx512) <= detect());
+        set_level(detect());
     }
 }
