@@ -9,9 +9,11 @@
 #                i.e. baseline x86-64 for both); PEERS_RUSTFLAGS="..." sets any other flags
 #   --frames N   timed frames per run (after 2 warm-up frames in every renderer); odd N keeps
 #                the three renderers' medians identical in definition
-#   --repeat R   R runs of every renderer per row (default 1), interleaved (illume, llvmpipe, euc,
-#                illume, ...); a row's time is then the median of the R runs' medians, which
-#                filters a run that a busy neighbour on the host slowed down as a whole
+#   --repeat R   R runs of every renderer per row (default 1), interleaved (illume, llvmpipe, euc
+#                at 1 thread, illume, llvmpipe at 2 threads, then again); a row's time is then the
+#                median of the R runs' medians, which filters a run that a busy neighbour on the
+#                host slowed down as a whole, and the tables add paired ratios (the median of the
+#                R ratios of neighbouring runs)
 #   --out DIR    results folder (default $PEERS_SCRATCH/results-YYYYmmdd-HHMMSS)
 #
 # Environment: PEERS_SRC (default ../shared/peers next to the repo), PEERS_MODELS (default
@@ -165,12 +167,15 @@ run() {
   rm -f "$so" "$se"
 }
 
+# Repeats outermost within a mesh x mode: run k of every renderer at 1 and at 2 threads lie
+# next to each other in time, so the paired ratios (summarize.py) compare runs that saw the
+# same state of a shared host.
 for m in "${MESHES[@]}"; do
   name="${m%%|*}"; obj="${m#*|}"
   for mode in gouraud phong; do
-    for t in 1 2; do
-      img="$SCRATCH/img/${name}_${mode}_t${t}"
-      for rep in $(seq "$REPEAT"); do
+    for rep in $(seq "$REPEAT"); do
+      for t in 1 2; do
+        img="$SCRATCH/img/${name}_${mode}_t${t}"
         run illume "$name" "$mode" "$t" -- "$ILLUME" render "$obj" --size ${W}x${H} --shading "$mode" \
           --threads "$t" --frames "$FRAMES" --stats --linear -o "${img}_illume.png"
         # LP_NUM_THREADS=0: everything on the calling thread; =1: one raster thread + the

@@ -8,6 +8,10 @@
       median of its runs' medians (of the lower two of an even count: a real run's figure).
       The scaling table also splits illume's 2-thread runs by the core-to-core round trip
       measured before each (run.sh's core_rtt probe): vCPUs close (< 250 ns) or far apart.
+      With repeats, both tables add *paired* ratios: run k of illume against run k of the
+      faster peer (and illume's run k at 1 thread against its run k at 2), which run.sh makes
+      neighbours in time, the median of those R ratios — a shared host's slow and fast phases
+      then hit both sides of each ratio instead of either median alone.
       Standard library only.
   summarize.py unbackground A.png B.png OUT_A.png OUT_B.png
       Sets each image's background (every pixel equal to its corner pixel) to black, so
@@ -29,12 +33,29 @@ def run_ms(rec):
     return r.get("median_frame_ms", r.get("ms_median"))
 
 
+def median(xs):
+    """The middle value (the lower middle one of an even count: a real run's figure)."""
+    return sorted(xs)[(len(xs) - 1) // 2]
+
+
 def frame_ms(recs):
     """Median of the runs' median frame times (None if any run failed)."""
     ms = [run_ms(r) for r in recs]
     if not ms or any(m is None for m in ms):
         return None
-    return sorted(ms)[(len(ms) - 1) // 2]
+    return median(ms)
+
+
+def paired(num, dens):
+    """Median over k of num[k]'s time / the least of dens' k-th times: the ratios of runs made
+    next to each other (None unless every list has the same number of successful runs, > 1)."""
+    lists = [num] + dens
+    if not num or any(len(x) != len(num) for x in lists):
+        return None
+    ms = [[run_ms(r) for r in x] for x in lists]
+    if len(num) < 2 or any(m is None for x in ms for m in x):
+        return None
+    return median([ms[0][k] / min(x[k] for x in ms[1:]) for k in range(len(num))])
 
 
 # A core-to-core round trip below this means the two vCPUs were placed close (one L3).
@@ -83,9 +104,9 @@ def table(args):
     if args.header:
         out += ["```"] + open(args.header).read().rstrip("\n").splitlines() + ["```", ""]
     out.append("| mesh | triangles | mode | threads | illume ms | llvmpipe ms | euc ms "
-               "| illume / faster peer | load (1 min) | others' CPU ms/frame "
+               "| illume / faster peer | paired | load (1 min) | others' CPU ms/frame "
                "| core round trip ns (illume runs) |")
-    out.append("|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---|")
+    out.append("|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---|")
     tri_note = []
     for k in order:
         mesh, mode, t = k
@@ -109,21 +130,25 @@ def table(args):
             ratio = "%.2f× (%s)" % (ms["illume"] / best, who)
         else:
             ratio = "—"
+        dens = [recs[r] for r in ("llvmpipe", "euc") if r in recs]
+        pr = paired(recs.get("illume", []), dens) if dens else None
+        pair = "—" if pr is None else "%.2f×" % pr
         load = max(d.get("load1", 0.0) for r in recs for d in recs[r])
         lp = [(d.get("result") or {}).get("foreign_cpu_ms_per_frame") for d in recs.get("llvmpipe", [])]
         lp = [x for x in lp if x is not None]
         foreign = max(lp) if lp else None
         trips = " / ".join("%.0f" % x for x in rtts(recs.get("illume", []))) or "—"
-        out.append("| %s | %s | %s | %d | %s | %s | %s | %s | %.2f | %s | %s |" % (
+        out.append("| %s | %s | %s | %d | %s | %s | %s | %s | %s | %.2f | %s | %s |" % (
             mesh, "{:,}".format(ntri) if ntri is not None else "—", mode, t,
-            cells[0], cells[1], cells[2], ratio, load, "—" if foreign is None else "%.0f" % foreign,
-            trips))
+            cells[0], cells[1], cells[2], ratio, pair, load,
+            "—" if foreign is None else "%.0f" % foreign, trips))
     out.append("")
     runs = max(len(v) for recs in rows.values() for v in recs.values())
     if runs > 1:
         out.append("Each time is the median of %d runs' median frame times (the runs interleaved: "
                    "illume, llvmpipe, euc, illume, ...); others' CPU is the largest of the "
-                   "llvmpipe runs'." % runs)
+                   "llvmpipe runs'. Paired: the median of the %d ratios of illume's run k to "
+                   "the faster peer's run k (run next to it)." % (runs, runs))
     out.append("Others' CPU: CPU time other processes used per llvmpipe frame (render.py's "
                "`foreign_cpu_ms_per_frame`, from /proc/stat); about one frame time means a whole "
                "core was taken by other work.")
@@ -138,8 +163,9 @@ def table(args):
     out.append("")
     out.append("Scaling, 1 → 2 threads (frame time at 1 thread / at 2 threads; 2.00 is perfect):")
     out.append("")
-    out.append("| mesh | mode | illume | llvmpipe | illume, vCPUs close | illume, vCPUs far |")
-    out.append("|---|---|---:|---:|---:|---:|")
+    out.append("| mesh | mode | illume | illume, paired | llvmpipe | illume, vCPUs close "
+               "| illume, vCPUs far |")
+    out.append("|---|---|---:|---:|---:|---:|---:|")
     seen = set()
     for mesh, mode, _ in order:
         if (mesh, mode) in seen:
@@ -151,6 +177,10 @@ def table(args):
             b = rows.get((mesh, mode, 2), {}).get(r)
             x, y = (frame_ms(a) if a else None), (frame_ms(b) if b else None)
             cells.append("%.2f×" % (x / y) if x and y else "—")
+            if r == "illume":
+                # Run k at 1 thread over run k at 2 threads (neighbours in time).
+                pr = paired(a or [], [b or []])
+                cells.append("—" if pr is None else "%.2f×" % pr)
         # illume's 2-thread runs by the placement measured just before each.
         one = rows.get((mesh, mode, 1), {}).get("illume")
         two = rows.get((mesh, mode, 2), {}).get("illume") or []
@@ -161,7 +191,7 @@ def table(args):
             y = frame_ms(part) if part else None
             cells.append("%.2f× (%d of %d runs)" % (x / y, len(part), len(two)) if x and y else
                          "— (0 of %d runs)" % len(two))
-        out.append("| %s | %s | %s | %s | %s | %s |" % (mesh, mode, *cells))
+        out.append("| %s | %s | %s | %s | %s | %s | %s |" % (mesh, mode, *cells))
     out.append("")
     out.append("Core round trip: two threads handing a cache line back and forth (core_rtt.rs), "
                "measured before every run. On a VM the vCPUs' placement changes now and then; "
