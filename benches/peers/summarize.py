@@ -49,13 +49,12 @@ def frame_ms(recs):
 def paired(num, dens):
     """Median over k of num[k]'s time / the least of dens' k-th times: the ratios of runs made
     next to each other (None unless every list has the same number of successful runs, > 1)."""
-    lists = [num] + dens
-    if not num or any(len(x) != len(num) for x in lists):
+    if len(num) < 2 or any(len(x) != len(num) for x in dens):
         return None
-    ms = [[run_ms(r) for r in x] for x in lists]
-    if len(num) < 2 or any(m is None for x in ms for m in x):
+    top, *rest = [[run_ms(r) for r in x] for x in [num] + dens]
+    if None in top or any(None in x for x in rest):
         return None
-    return median([ms[0][k] / min(x[k] for x in ms[1:]) for k in range(len(num))])
+    return median([t / min(x[k] for x in rest) for k, t in enumerate(top)])
 
 
 # A core-to-core round trip below this means the two vCPUs were placed close (one L3).
@@ -146,7 +145,7 @@ def table(args):
     runs = max(len(v) for recs in rows.values() for v in recs.values())
     if runs > 1:
         out.append("Each time is the median of %d runs' median frame times (the runs interleaved: "
-                   "illume, llvmpipe, euc, illume, ...); others' CPU is the largest of the "
+                   "illume, llvmpipe, euc at 1 thread, illume, llvmpipe at 2, again); others' CPU is the largest of the "
                    "llvmpipe runs'. Paired: the median of the %d ratios of illume's run k to "
                    "the faster peer's run k (run next to it)." % (runs, runs))
     out.append("Others' CPU: CPU time other processes used per llvmpipe frame (render.py's "
