@@ -269,7 +269,7 @@ fn bad_input_table() {
         let argv: Vec<&str> = argv.iter().map(String::as_str).collect();
         let o = illume(&argv);
         let err = String::from_utf8_lossy(&o.stderr);
-        // The table of messages (`cargo test --test cli bad_input_table -- --nocapture`).
+        // The table of messages (`cargo test --test integration bad_input_table -- --nocapture`).
         eprintln!("| {what} | `{}` |", err.trim_end());
         assert_eq!(
             o.status.code(),

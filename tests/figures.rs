@@ -5,7 +5,7 @@
 //! channel may differ by at most 3/255 on 99.5 % of the pixels and the mean absolute
 //! difference must stay under 0.5/255 — room for a different libm's last-bit `powf`, not for
 //! a changed picture. Regenerate after an intended change with
-//! `ILLUME_BLESS=1 cargo test --release --test figures`.
+//! `ILLUME_BLESS=1 cargo test --release --test integration figures::`.
 
 use glam::Vec3;
 use illume::figures::{self, PanelScene};

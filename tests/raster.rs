@@ -6,7 +6,7 @@ use glam::{Vec2, Vec3, Vec4};
 use illume::pipeline::{draw, CullMode, Framebuffer, RasterState};
 use illume::{Shader, Varyings};
 
-mod common;
+use crate::common;
 use common::{counts, reference_covered, Flat, Lcg, COUNT};
 
 /// Draws one triangle and checks every pixel against the exact reference; returns how many

@@ -14,7 +14,6 @@ use illume::pipeline::{draw, Blend, CullMode, Framebuffer, RasterState};
 use illume::scene::{file, obj};
 use illume::{Frequency, RenderOptions, Scene};
 
-mod common;
 #[path = "../fuzz/harness.rs"]
 mod harness;
 

@@ -17,8 +17,8 @@ fn bits(scene: &Scene, f: Frequency) -> Vec<u32> {
         .collect()
 }
 
-/// The only test in this binary that changes the level, so nothing else flips it between
-/// the renders. Every level the CPU has (AVX2; AVX2 compiled with AVX-512VL) against the
+/// The only test in this binary (its own, not `tests/main.rs`'s) and the only one that changes the
+/// process-wide level, so nothing flips it between the renders. Every level the CPU has (AVX2; AVX2 compiled with AVX-512VL) against the
 /// baseline.
 #[test]
 fn every_instruction_set_renders_the_baseline_pixels() {

@@ -3,7 +3,7 @@
 //!
 //! ```sh
 //! CHROMEDRIVER=/usr/bin/chromedriver CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUNNER=wasm-bindgen-test-runner \
-//!   cargo test --target wasm32-unknown-unknown --no-default-features --features web --test wasm
+//!   cargo test --manifest-path web/wasm-tests/Cargo.toml --release --target wasm32-unknown-unknown
 //! ```
 //!
 //! Expected pixel values are closed forms worked out by hand below, encoded to 8-bit sRGB
