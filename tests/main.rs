@@ -1,8 +1,9 @@
 //! The integration tests, one file a module, built as one binary: each integration-test file
 //! is a crate of its own, and every crate instantiates and optimises the pipeline's generic
-//! code for its shaders again (one file took ~30 s in `cargo test --release` on a 2-core
-//! host, ten of them most of the build). `tests/simd.rs` stays apart: it changes the
-//! process-wide SIMD level. `tests/wasm.rs` runs in the browser through web/wasm-tests.
+//! code for its shaders again (on a 2-core host each took 12–155 s of `cargo test --release`,
+//! ten of them 551 s, about half the build's compile time; one binary takes 197 s).
+//! `tests/simd.rs` stays apart: it changes the process-wide SIMD level. `tests/wasm.rs` runs
+//! in the browser through web/wasm-tests.
 
 mod common;
 
