@@ -17,8 +17,7 @@ use illume::pipeline::{draw, Blend, CullMode, Framebuffer, RasterState};
 use illume::Shader;
 use proptest::prelude::*;
 
-use crate::common;
-use common::{counts, reference_covered, to_clip};
+use crate::common::{counts, reference_covered, to_clip};
 
 /// Clip-space positions with a `Vec3` varying per vertex; the fragment colour is the
 /// interpolated varying.

@@ -1,7 +1,6 @@
 //! Shared by the integration tests: a constant-colour clip-space shader, the additive
 //! counting state, and the exact integer coverage reference with the top-left rule
 //! (independent of the rasterizer's code), plus a small deterministic generator.
-#![allow(dead_code)]
 
 use glam::{Vec3, Vec4};
 use illume::pipeline::{draw, Blend, CullMode, Framebuffer, RasterState};
