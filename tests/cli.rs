@@ -1,20 +1,16 @@
 //! The `illume` binary end to end: renders, statistics, and every error case — exit code ≠ 0,
 //! one clear line on stderr, no panic, no output file left behind.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
+
+use crate::common::Scratch;
 
 fn illume(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_illume"))
         .args(args)
         .output()
         .expect("run illume")
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("illume-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
 }
 
 /// Fails with `needle` in a single stderr line, writes nothing to `out`, does not panic.
@@ -30,7 +26,8 @@ fn assert_clean_failure(o: &Output, needle: &str, out: &Path) {
 
 #[test]
 fn renders_showcase_and_obj_with_stats() {
-    let out = tmp("show.png");
+    let t = Scratch::new("cli");
+    let out = t.file("show.png");
     let o = illume(&[
         "render",
         "-o",
@@ -61,7 +58,7 @@ fn renders_showcase_and_obj_with_stats() {
     let img = image::open(&out).unwrap();
     assert_eq!((img.width(), img.height()), (96, 64));
 
-    let out = tmp("teapot.png");
+    let out = t.file("teapot.png");
     let o = illume(&[
         "render",
         "models/teapot/teapot.obj",
@@ -81,11 +78,12 @@ fn renders_showcase_and_obj_with_stats() {
 
 #[test]
 fn missing_and_malformed_inputs() {
-    let out = tmp("never.png");
+    let t = Scratch::new("cli");
+    let out = t.file("never.png");
     let o = illume(&["render", "no/such/mesh.obj", "-o", out.to_str().unwrap()]);
     assert_clean_failure(&o, "no/such/mesh.obj", &out);
 
-    let bad = tmp("bad.obj");
+    let bad = t.file("bad.obj");
     std::fs::write(&bad, "v 0 0 0\nv 1 0 0\nv 0 1 oops\nf 1 2 3\n").unwrap();
     let o = illume(&["render", bad.to_str().unwrap(), "-o", out.to_str().unwrap()]);
     assert_clean_failure(&o, "bad.obj:3", &out);
@@ -112,7 +110,8 @@ fn missing_and_malformed_inputs() {
 
 #[test]
 fn sizes_are_refused_before_allocating() {
-    let out = tmp("size.png");
+    let t = Scratch::new("cli");
+    let out = t.file("size.png");
     for (size, needle) in [
         ("0x10", "at least 1"),
         ("100000x100000", "limited to 16384"),
@@ -125,8 +124,9 @@ fn sizes_are_refused_before_allocating() {
 
 #[test]
 fn scene_file_errors_name_key_file_and_line() {
-    let out = tmp("scene.png");
-    let scene = tmp("unknown-key.toml");
+    let t = Scratch::new("cli");
+    let out = t.file("scene.png");
+    let scene = t.file("unknown-key.toml");
     std::fs::write(
         &scene,
         "shading = \"phong\"\n\n[[object]]\nprimitive = \"sphere\"\ncolour = 3\n",
@@ -141,7 +141,7 @@ fn scene_file_errors_name_key_file_and_line() {
     assert_clean_failure(&o, "unknown-key.toml:5", &out);
     assert!(String::from_utf8_lossy(&o.stderr).contains("colour"));
 
-    let empty = tmp("empty.toml");
+    let empty = t.file("empty.toml");
     std::fs::write(&empty, "shading = \"flat\"\n").unwrap();
     let o = illume(&[
         "render",
@@ -205,7 +205,8 @@ fn assert_no_leftovers(out: &Path) {
 /// contains the needle, does not panic, and leaves no output (nor temporary) file.
 #[test]
 fn bad_input_table() {
-    let d = tmp("table");
+    let t = Scratch::new("cli");
+    let d = t.file("table");
     std::fs::create_dir_all(&d).unwrap();
     let file = |name: &str, body: &[u8]| {
         let p = d.join(name);
@@ -307,7 +308,8 @@ fn bad_input_table() {
 #[test]
 fn awkward_but_legal_inputs_render() {
     use std::os::unix::ffi::OsStrExt;
-    let d = tmp("legal");
+    let t = Scratch::new("cli");
+    let d = t.file("legal");
     std::fs::create_dir_all(&d).unwrap();
     std::fs::write(d.join("tex.mtl"), "newmtl m\nKd 1 0 0\nmap_Kd gone.png\n").unwrap();
     let tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";

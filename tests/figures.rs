@@ -11,6 +11,8 @@ use glam::Vec3;
 use illume::figures::{self, PanelScene};
 use illume::{Frequency, RenderOptions};
 
+use crate::common::Scratch;
+
 /// A closed form of the shading at a unit normal.
 type Expected = Box<dyn Fn(Vec3) -> f32>;
 
@@ -170,8 +172,9 @@ fn cook_torrance_peak_moves_toward_grazing_and_whitens() {
 
 #[test]
 fn every_sheet_matches_its_golden_image() {
-    let dir = std::env::temp_dir().join(format!("illume-figs-{}", std::process::id()));
-    let written = figures::write(&dir, None, 48, true).unwrap();
+    let t = Scratch::new("figs");
+    let dir = t.path();
+    let written = figures::write(dir, None, 48, true).unwrap();
     assert_eq!(written.len(), figures::IDS.len());
     assert!(dir.join("index.html").exists());
     let bless = std::env::var_os("ILLUME_BLESS").is_some();

@@ -7,6 +7,8 @@ use glam::Vec3;
 use illume::scene::obj::load_obj_file;
 use illume::Reflection;
 
+use crate::common::Scratch;
+
 fn tris(path: &str) -> usize {
     load_obj_file(Path::new(path), false)
         .unwrap()
@@ -68,8 +70,8 @@ fn mtl_maps_onto_phong() {
 
 #[test]
 fn illum_0_is_unlit_kd() {
-    let dir = std::env::temp_dir().join(format!("illume-illum0-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let t = Scratch::new("illum0");
+    let dir = t.path();
     std::fs::write(dir.join("a.mtl"), "newmtl c\nKd 0.2 0.4 0.6\nillum 0\n").unwrap();
     std::fs::write(
         dir.join("a.obj"),
@@ -125,8 +127,8 @@ fn bad_files_name_file_and_line() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("no-such-file.obj"), "{err}");
-    let dir = std::env::temp_dir().join(format!("illume-bad-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let t = Scratch::new("bad");
+    let dir = t.path();
     std::fs::write(dir.join("bad.obj"), "v 0 0 0\nv 1 0 0\nv 0 zz 0\nf 1 2 3\n").unwrap();
     let err = load_obj_file(&dir.join("bad.obj"), false)
         .unwrap_err()

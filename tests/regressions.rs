@@ -14,14 +14,10 @@ use illume::pipeline::{draw, Blend, CullMode, Framebuffer, RasterState};
 use illume::scene::{file, obj};
 use illume::{Frequency, RenderOptions, Scene};
 
+use crate::common::Scratch;
+
 #[path = "../fuzz/harness.rs"]
 mod harness;
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("illume-regressions-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
-}
 
 fn small(scene: &Scene) -> illume::error::Result<illume::Image> {
     illume::render(
@@ -36,7 +32,8 @@ fn small(scene: &Scene) -> illume::error::Result<illume::Image> {
 
 /// Loads OBJ text through the file loader (so MTL files resolve beside it).
 fn obj_err(name: &str, text: &[u8]) -> String {
-    let p = tmp(name);
+    let t = Scratch::new("regressions");
+    let p = t.file(name);
     std::fs::write(&p, text).unwrap();
     match obj::load_obj_file(&p, false) {
         Ok(_) => panic!("{name} should be refused"),
@@ -188,6 +185,7 @@ fn faces_indexing_past_the_vertex_list() {
 
 #[test]
 fn missing_mtl_and_texture() {
+    let t = Scratch::new("regressions");
     let e = obj_err(
         "nomtl.obj",
         b"mtllib missing.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
@@ -204,8 +202,12 @@ fn missing_mtl_and_texture() {
     assert!(e.contains("not a regular file"), "{e}");
     // illume never reads textures (no texture mapping), so a missing map_Kd is not an error:
     // the material's Kd is used.
-    std::fs::write(tmp("tex.mtl"), "newmtl m\nKd 1 0 0\nmap_Kd no-such.png\n").unwrap();
-    let p = tmp("tex.obj");
+    std::fs::write(
+        t.file("tex.mtl"),
+        "newmtl m\nKd 1 0 0\nmap_Kd no-such.png\n",
+    )
+    .unwrap();
+    let p = t.file("tex.obj");
     std::fs::write(
         &p,
         "mtllib tex.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl m\nf 1 2 3\n",
@@ -217,6 +219,7 @@ fn missing_mtl_and_texture() {
 
 #[test]
 fn non_finite_and_huge_coordinates() {
+    let t = Scratch::new("regressions");
     let e = obj_err("nan.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 nan\nf 1 2 3\n");
     assert!(e.contains("nan.obj:3") && e.contains("non-finite"), "{e}");
     let e = obj_err("inf.obj", b"v 0 0 0\nv 1 0 0\nv 0 -inf 0\nf 1 2 3\n");
@@ -227,7 +230,7 @@ fn non_finite_and_huge_coordinates() {
         "{e}"
     );
     // A NaN (or zero) normal is not an error: unusable normals are regenerated.
-    let p = tmp("nanvn.obj");
+    let p = t.file("nanvn.obj");
     std::fs::write(
         &p,
         "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 nan\nf 1//1 2//1 3//1\n",
@@ -242,7 +245,7 @@ fn non_finite_and_huge_coordinates() {
     // Regression: coordinates of 1e20 (inside the accepted 1e30) used to overflow the f32
     // bounding-sphere distance, and the fitted camera came out infinite.
     for scale in ["1e20", "1e29", "1e-30"] {
-        let p = tmp(&format!("big{scale}.obj"));
+        let p = t.file(format!("big{scale}.obj"));
         std::fs::write(
             &p,
             format!("v 0 0 0\nv {scale} 0 0\nv 0 {scale} 0\nf 1 2 3\n"),
@@ -264,6 +267,7 @@ fn non_finite_and_huge_coordinates() {
 
 #[test]
 fn degenerate_and_zero_area_triangles() {
+    let t = Scratch::new("regressions");
     let e = obj_err("line.obj", b"v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\nf 3 2 1\n");
     assert!(e.contains("all 2 triangles have zero area"), "{e}");
     let e = obj_err("point.obj", b"v 1 1 1\nv 1 1 1\nv 1 1 1\nf 1 2 3\n");
@@ -271,7 +275,7 @@ fn degenerate_and_zero_area_triangles() {
     let e = obj_err("repeat.obj", b"v 0 0 0\nv 1 0 0\nf 1 1 2\n");
     assert!(e.contains("zero area"), "{e}");
     // Degenerate triangles among good ones render (setup drops them).
-    let p = tmp("mixed.obj");
+    let p = t.file("mixed.obj");
     std::fs::write(
         &p,
         "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 2 0 0\nf 1 2 3\nf 1 2 4\nf 1 1 1\n",
@@ -313,19 +317,20 @@ fn files_that_are_not_regular_files() {
 #[test]
 fn non_utf8_paths() {
     use std::os::unix::ffi::OsStrExt;
+    let t = Scratch::new("regressions");
     let name = std::ffi::OsStr::from_bytes(b"tri\xff.obj");
-    let p = tmp("x").with_file_name(name);
+    let p = t.file(name);
     // Missing: an error naming the file (lossily), no panic.
     let e = Scene::load(&p).unwrap_err().to_string();
     assert!(e.contains("tri\u{fffd}.obj"), "{e}");
     // Present: loads and renders like any other.
     std::fs::write(&p, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
     let scene = Scene::load(&p).unwrap();
-    let out = tmp("x").with_file_name(std::ffi::OsStr::from_bytes(b"out\xfe.png"));
+    let out = t.file(std::ffi::OsStr::from_bytes(b"out\xfe.png"));
     small(&scene).unwrap().save_png(&out, false).unwrap();
     assert!(out.exists());
     // A non-UTF-8 extension is neither .obj nor .toml.
-    let odd = tmp("x").with_file_name(std::ffi::OsStr::from_bytes(b"mesh.ob\xff"));
+    let odd = t.file(std::ffi::OsStr::from_bytes(b"mesh.ob\xff"));
     let e = Scene::load(&odd).unwrap_err().to_string();
     assert!(
         e.contains("expected an .obj mesh or a .toml scene file"),
@@ -338,6 +343,7 @@ fn non_utf8_paths() {
 
 #[test]
 fn scene_files_name_key_file_and_line() {
+    let t = Scratch::new("regressions");
     let e = scene_err("shading = \"phong\"\nfoo = 1\n");
     assert!(
         e.starts_with("dir/scene.toml:2: unknown field `foo`"),
@@ -357,7 +363,7 @@ fn scene_files_name_key_file_and_line() {
     assert!(e.starts_with("dir/scene.toml:2:"), "{e}");
     let e = scene_err("[[object]]\nprimitive = \"torus\"\n");
     assert!(e.contains("object[0].primitive: unknown \"torus\""), "{e}");
-    let p = tmp("latin1.toml");
+    let p = t.file("latin1.toml");
     std::fs::write(&p, b"# ok\n# caf\xe9\n[[object]]\nprimitive = \"cube\"\n").unwrap();
     let e = file::load(&p).unwrap_err().to_string();
     assert!(e.ends_with("latin1.toml:2: not UTF-8 text"), "{e}");
@@ -471,9 +477,10 @@ fn sizes_zero_or_above_the_limit() {
 
 #[test]
 fn unwritable_outputs_leave_nothing_behind() {
+    let t = Scratch::new("regressions");
     let img = small(&Scene::showcase()).unwrap();
     // The parent is a file, not a directory (fails for root too).
-    let file = tmp("plain-file");
+    let file = t.file("plain-file");
     std::fs::write(&file, "x").unwrap();
     let e = img
         .save_png(file.join("out.png"), false)
@@ -481,7 +488,7 @@ fn unwritable_outputs_leave_nothing_behind() {
         .to_string();
     assert!(e.contains("plain-file/out.png"), "{e}");
     // The target is a directory.
-    let dir = tmp("a-dir");
+    let dir = t.file("a-dir");
     std::fs::create_dir_all(&dir).unwrap();
     let e = img.save_png(&dir, false).unwrap_err().to_string();
     assert!(e.contains("a-dir"), "{e}");
@@ -501,7 +508,8 @@ fn unwritable_outputs_leave_nothing_behind() {
 #[test]
 fn output_to_a_fifo_writes_into_it() {
     use std::os::unix::fs::FileTypeExt;
-    let fifo = tmp("out.fifo");
+    let t = Scratch::new("regressions");
+    let fifo = t.file("out.fifo");
     let _ = std::fs::remove_file(&fifo);
     let ok = std::process::Command::new("mkfifo")
         .arg(&fifo)

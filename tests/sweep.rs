@@ -4,6 +4,8 @@
 use illume::shading::Frequency;
 use illume::sweep::{self, BuiltIn, Plan};
 
+use crate::common::Scratch;
+
 #[test]
 fn small_sweep_writes_every_cell_and_chart() {
     let mut plan = Plan::new(true);
@@ -17,8 +19,9 @@ fn small_sweep_writes_every_cell_and_chart() {
     .unwrap();
     assert_eq!(cells.len(), plan.cells());
     assert_eq!(seen, cells.len());
-    let out = std::env::temp_dir().join(format!("illume-sweep-{}", std::process::id()));
-    let charts = sweep::write(&cells, &out).unwrap();
+    let t = Scratch::new("sweep");
+    let out = t.path();
+    let charts = sweep::write(&cells, out).unwrap();
     assert_eq!(charts.len(), 4, "an SVG and a PNG per scene");
     for f in ["sweep.csv", "sweep.json"] {
         assert!(out.join(f).metadata().unwrap().len() > 100);

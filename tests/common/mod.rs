@@ -138,3 +138,26 @@ impl Lcg {
         lo + (self.next() % steps) as f64 / 2.0
     }
 }
+
+/// A fresh directory under the system's temporary directory for one test's files, removed
+/// with everything in it when dropped, so a test run leaves nothing behind in /tmp.
+pub struct Scratch(tempfile::TempDir);
+
+impl Scratch {
+    pub fn new(tag: &str) -> Scratch {
+        let dir = tempfile::Builder::new()
+            .prefix(&format!("illume-{tag}-"))
+            .tempdir()
+            .expect("create a temporary directory");
+        Scratch(dir)
+    }
+
+    pub fn path(&self) -> &std::path::Path {
+        self.0.path()
+    }
+
+    /// `name` inside the directory.
+    pub fn file(&self, name: impl AsRef<std::path::Path>) -> std::path::PathBuf {
+        self.0.path().join(name)
+    }
+}
