@@ -25,7 +25,8 @@
 #
 # Writes to the results folder: raw.jsonl (one line per renderer run, the renderer's own JSON
 # under "result", the core-to-core round trip measured just before it as core_rtt_ns, see
-# core_rtt.rs), table.md (the tables, machine load, versions), compare.txt (image metrics),
+# core_rtt.rs, and each CPU's FMA throughput measured just before it as fma_per_ns, see
+# fma_rate.rs), table.md (the tables, machine load, versions), compare.txt (image metrics),
 # images/ (the 32x64-sphere images of all three renderers).
 set -euo pipefail
 
@@ -112,6 +113,20 @@ ILLUME="$ILLUME_TARGET/release/illume"
 RTT="$SCRATCH/core_rtt"
 log "building the core-to-core probe ($HERE/core_rtt.rs)"
 rustc -O --edition 2021 -o "$RTT" "$HERE/core_rtt.rs" >&2
+# Each CPU's FMA throughput, recorded before every run: what a shared core offered at the time.
+FMA="$SCRATCH/fma_rate"
+log "building the FMA-throughput probe ($HERE/fma_rate.rs)"
+rustc -O -C target-cpu=native --edition 2021 -o "$FMA" "$HERE/fma_rate.rs" >&2
+command -v taskset > /dev/null || log "no taskset (util-linux): the FMA rates are not recorded"
+# fma_rates: a JSON list of the FMA lanes per ns of CPU 0, 1, ... (null without taskset)
+fma_rates() {
+  command -v taskset > /dev/null || { echo null; return; }
+  local c rates=()
+  for c in $(seq 0 $(($(nproc) - 1))); do
+    rates+=("$(taskset -c "$c" "$FMA" | "$PY" -c 'import json,sys; print(json.load(sys.stdin)["fma_per_ns"])')")
+  done
+  (IFS=,; echo "[${rates[*]}]")
+}
 
 # ---- 4. meshes: every renderer reads the same OBJ files ----
 SPHERES=(32x64 256x512)
@@ -136,32 +151,33 @@ W=1920; H=1080
 START_UPTIME="$(uptime)"
 log "start: $START_UPTIME"
 
-# record RENDERER MESH MODE THREADS JSON_OR_EMPTY ERR RTT_NS
+# record RENDERER MESH MODE THREADS JSON_OR_EMPTY ERR RTT_NS FMA_RATES
 record() {
   local load1; load1="$(cut -d' ' -f1 /proc/loadavg)"
   if [ -n "$5" ]; then
-    printf '{"renderer":"%s","mesh":"%s","mode":"%s","threads":%s,"load1":%s,"core_rtt_ns":%s,"result":%s}\n' \
-      "$1" "$2" "$3" "$4" "$load1" "$7" "$5" >> "$RAW"
+    printf '{"renderer":"%s","mesh":"%s","mode":"%s","threads":%s,"load1":%s,"core_rtt_ns":%s,"fma_per_ns":%s,"result":%s}\n' \
+      "$1" "$2" "$3" "$4" "$load1" "$7" "$8" "$5" >> "$RAW"
   else
-    printf '{"renderer":"%s","mesh":"%s","mode":"%s","threads":%s,"load1":%s,"core_rtt_ns":%s,"error":%s}\n' \
-      "$1" "$2" "$3" "$4" "$load1" "$7" "$("$PY" -c 'import json,sys; print(json.dumps(sys.argv[1]))' "$6")" >> "$RAW"
+    printf '{"renderer":"%s","mesh":"%s","mode":"%s","threads":%s,"load1":%s,"core_rtt_ns":%s,"fma_per_ns":%s,"error":%s}\n' \
+      "$1" "$2" "$3" "$4" "$load1" "$7" "$8" "$("$PY" -c 'import json,sys; print(json.dumps(sys.argv[1]))' "$6")" >> "$RAW"
   fi
 }
 
 # run RENDERER MESH MODE THREADS -- command...   (its last stdout line must be its JSON)
 run() {
   local r="$1" m="$2" mode="$3" t="$4"; shift 5
-  local so se rc=0 rtt
+  local so se rc=0 rtt fma
   rtt="$("$RTT" | "$PY" -c 'import json,sys; print(json.load(sys.stdin)["core_rtt_ns"])')"
+  fma="$(fma_rates)"
   so="$(mktemp)"; se="$(mktemp)"
   "$@" > "$so" 2> "$se" || rc=$?
   local line; line="$(tail -n 1 "$so")"
   if [ $rc = 0 ] && [ "${line:0:1}" = "{" ]; then
-    record "$r" "$m" "$mode" "$t" "$line" "" "$rtt"
-    log "$(printf '%-17s %-7s %d thr  %-8s %s ms  (core round trip %s ns)' "$m" "$mode" "$t" "$r" \
-      "$("$PY" -c 'import json,sys; d=json.loads(sys.argv[1]); print(d.get("median_frame_ms", d.get("ms_median")))' "$line")" "$rtt")"
+    record "$r" "$m" "$mode" "$t" "$line" "" "$rtt" "$fma"
+    log "$(printf '%-17s %-7s %d thr  %-8s %s ms  (core round trip %s ns, FMA/ns per CPU %s)' "$m" "$mode" "$t" "$r" \
+      "$("$PY" -c 'import json,sys; d=json.loads(sys.argv[1]); print(d.get("median_frame_ms", d.get("ms_median")))' "$line")" "$rtt" "$fma")"
   else
-    record "$r" "$m" "$mode" "$t" "" "exit $rc: $(tail -n 3 "$se" | tr '\n' ' ')" "$rtt"
+    record "$r" "$m" "$mode" "$t" "" "exit $rc: $(tail -n 3 "$se" | tr '\n' ' ')" "$rtt" "$fma"
     log "$m $mode $t $r FAILED (exit $rc): $(tail -n 3 "$se")"
   fi
   rm -f "$so" "$se"

@@ -7,7 +7,9 @@
       1 -> 2 thread scaling. A renderer run more than once for a row (run.sh --repeat) gets the
       median of its runs' medians (of the lower two of an even count: a real run's figure).
       The scaling table also splits illume's 2-thread runs by the core-to-core round trip
-      measured before each (run.sh's core_rtt probe): vCPUs close (< 250 ns) or far apart.
+      measured before each (run.sh's core_rtt probe): vCPUs close (< 250 ns) or far apart,
+      and gives illume's paired scaling over the repeats whose CPUs were even: every CPU's FMA
+      throughput (run.sh's fma_rate probe, before each run) within 10 % of the fastest's.
       With repeats, both tables add *paired* ratios: run k of illume against run k of the
       faster peer (and illume's run k at 1 thread against its run k at 2), which run.sh makes
       neighbours in time, the median of those R ratios — a shared host's slow and fast phases
@@ -66,6 +68,22 @@ def rtts(recs):
     return [r["core_rtt_ns"] for r in recs if r.get("core_rtt_ns") is not None]
 
 
+# CPUs count as even when the slowest one's FMA throughput is at least this share of the
+# fastest's (fma_rate.rs): no CPU's core noticeably taken by another guest's thread.
+EVEN = 0.9
+
+
+def fma_rates(rec):
+    """The per-CPU FMA throughputs measured before this run, or None."""
+    r = rec.get("fma_per_ns")
+    return r if r and all(isinstance(x, (int, float)) and x > 0 for x in r) else None
+
+
+def even(rec):
+    r = fma_rates(rec)
+    return r is not None and min(r) >= EVEN * max(r)
+
+
 def failed(recs):
     return any("error" in r for r in recs)
 
@@ -104,8 +122,8 @@ def table(args):
         out += ["```"] + open(args.header).read().rstrip("\n").splitlines() + ["```", ""]
     out.append("| mesh | triangles | mode | threads | illume ms | llvmpipe ms | euc ms "
                "| illume / faster peer | paired | load (1 min) | others' CPU ms/frame "
-               "| core round trip ns (illume runs) |")
-    out.append("|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---|")
+               "| core round trip ns (illume runs) | FMA lanes/ns per CPU (illume runs) |")
+    out.append("|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---|")
     tri_note = []
     for k in order:
         mesh, mode, t = k
@@ -137,10 +155,12 @@ def table(args):
         lp = [x for x in lp if x is not None]
         foreign = max(lp) if lp else None
         trips = " / ".join("%.0f" % x for x in rtts(recs.get("illume", []))) or "—"
-        out.append("| %s | %s | %s | %d | %s | %s | %s | %s | %s | %.2f | %s | %s |" % (
+        rates = [fma_rates(d) for d in recs.get("illume", [])]
+        fma = " · ".join("/".join("%.0f" % x for x in r) for r in rates if r) or "—"
+        out.append("| %s | %s | %s | %d | %s | %s | %s | %s | %s | %.2f | %s | %s | %s |" % (
             mesh, "{:,}".format(ntri) if ntri is not None else "—", mode, t,
             cells[0], cells[1], cells[2], ratio, pair, load,
-            "—" if foreign is None else "%.0f" % foreign, trips))
+            "—" if foreign is None else "%.0f" % foreign, trips, fma))
     out.append("")
     runs = max(len(v) for recs in rows.values() for v in recs.values())
     if runs > 1:
@@ -163,8 +183,8 @@ def table(args):
     out.append("Scaling, 1 → 2 threads (frame time at 1 thread / at 2 threads; 2.00 is perfect):")
     out.append("")
     out.append("| mesh | mode | illume | illume, paired | llvmpipe | illume, vCPUs close "
-               "| illume, vCPUs far |")
-    out.append("|---|---|---:|---:|---:|---:|---:|")
+               "| illume, vCPUs far | illume, paired, CPUs even |")
+    out.append("|---|---|---:|---:|---:|---:|---:|---:|")
     seen = set()
     for mesh, mode, _ in order:
         if (mesh, mode) in seen:
@@ -190,12 +210,24 @@ def table(args):
             y = frame_ms(part) if part else None
             cells.append("%.2f× (%d of %d runs)" % (x / y, len(part), len(two)) if x and y else
                          "— (0 of %d runs)" % len(two))
-        out.append("| %s | %s | %s | %s | %s | %s | %s |" % (mesh, mode, *cells))
+        # Paired scaling over the repeats k whose 1- and 2-thread runs both had even CPUs.
+        one = one or []
+        ks = [k for k in range(min(len(one), len(two))) if even(one[k]) and even(two[k])]
+        pr = paired([one[k] for k in ks], [[two[k] for k in ks]]) if len(ks) > 1 else None
+        cells.append("%.2f× (%d of %d pairs)" % (pr, len(ks), len(two)) if pr else
+                     "— (%d of %d pairs)" % (len(ks), len(two)))
+        out.append("| %s | %s | %s | %s | %s | %s | %s | %s |" % (mesh, mode, *cells))
     out.append("")
     out.append("Core round trip: two threads handing a cache line back and forth (core_rtt.rs), "
                "measured before every run. On a VM the vCPUs' placement changes now and then; "
                "close (< %.0f ns) they share a cache, far apart every line one thread writes "
                "and the other reads costs the longer trip." % CLOSE_NS)
+    out.append("FMA lanes/ns: each CPU's f32 FMA throughput (fma_rate.rs, pinned to it) measured "
+               "before every run; a vCPU is a hardware thread, and another guest's thread on the "
+               "same core takes a share of its pipes. Even: the slowest CPU within %.0f %% of the "
+               "fastest before both runs of the pair; a throughput-bound 1 → 2 thread scaling "
+               "cannot exceed (sum of the rates) / (the rate of the 1-thread run's CPU)."
+               % (100 * (1 - EVEN)))
     if args.compare:
         out += ["", "Image cross-check (sphere 32×64, 1 thread; `illume compare`):", "", "```"]
         out += open(args.compare).read().rstrip("\n").splitlines() + ["```"]
