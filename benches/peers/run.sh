@@ -118,11 +118,13 @@ FMA="$SCRATCH/fma_rate"
 log "building the FMA-throughput probe ($HERE/fma_rate.rs)"
 rustc -O -C target-cpu=native --edition 2021 -o "$FMA" "$HERE/fma_rate.rs" >&2
 command -v taskset > /dev/null || log "no taskset (util-linux): the FMA rates are not recorded"
-# fma_rates: a JSON list of the FMA lanes per ns of CPU 0, 1, ... (null without taskset)
+# The CPUs this script may run on (not always 0..nproc-1 under a cpuset).
+CPUS="$("$PY" -c 'import os; print(*sorted(os.sched_getaffinity(0)))')"
+# fma_rates: a JSON list of the FMA lanes per ns of each CPU in $CPUS (null without taskset)
 fma_rates() {
   command -v taskset > /dev/null || { echo null; return; }
   local c rates=()
-  for c in $(seq 0 $(($(nproc) - 1))); do
+  for c in $CPUS; do
     rates+=("$(taskset -c "$c" "$FMA" | "$PY" -c 'import json,sys; print(json.load(sys.stdin)["fma_per_ns"])')")
   done
   (IFS=,; echo "[${rates[*]}]")
