@@ -206,8 +206,7 @@ fn assert_no_leftovers(out: &Path) {
 #[test]
 fn bad_input_table() {
     let t = Scratch::new("cli");
-    let d = t.file("table");
-    std::fs::create_dir_all(&d).unwrap();
+    let d = t.path();
     let file = |name: &str, body: &[u8]| {
         let p = d.join(name);
         std::fs::write(&p, body).unwrap();
@@ -309,8 +308,7 @@ fn bad_input_table() {
 fn awkward_but_legal_inputs_render() {
     use std::os::unix::ffi::OsStrExt;
     let t = Scratch::new("cli");
-    let d = t.file("legal");
-    std::fs::create_dir_all(&d).unwrap();
+    let d = t.path();
     std::fs::write(d.join("tex.mtl"), "newmtl m\nKd 1 0 0\nmap_Kd gone.png\n").unwrap();
     let tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
     for (name, body) in [

@@ -117,12 +117,17 @@ rustc -O --edition 2021 -o "$RTT" "$HERE/core_rtt.rs" >&2
 FMA="$SCRATCH/fma_rate"
 log "building the FMA-throughput probe ($HERE/fma_rate.rs)"
 rustc -O -C target-cpu=native --edition 2021 -o "$FMA" "$HERE/fma_rate.rs" >&2
-command -v taskset > /dev/null || log "no taskset (util-linux): the FMA rates are not recorded"
-# The CPUs this script may run on (not always 0..nproc-1 under a cpuset).
-CPUS="$("$PY" -c 'import os; print(*sorted(os.sched_getaffinity(0)))')"
+# The CPUs this script may run on (not always 0..nproc-1 under a cpuset); none to probe
+# without taskset.
+CPUS=""
+if command -v taskset > /dev/null; then
+  CPUS="$("$PY" -c 'import os; print(*sorted(os.sched_getaffinity(0)))')"
+else
+  log "no taskset (util-linux): the FMA rates are not recorded"
+fi
 # fma_rates: a JSON list of the FMA lanes per ns of each CPU in $CPUS (null without taskset)
 fma_rates() {
-  command -v taskset > /dev/null || { echo null; return; }
+  [ -n "$CPUS" ] || { echo null; return; }
   local c rates=()
   for c in $CPUS; do
     rates+=("$(taskset -c "$c" "$FMA" | "$PY" -c 'import json,sys; print(json.load(sys.stdin)["fma_per_ns"])')")

@@ -201,7 +201,7 @@ def table(args):
                 pr = paired(a or [], [b or []])
                 cells.append("—" if pr is None else "%.2f×" % pr)
         # illume's 2-thread runs by the placement measured just before each.
-        one = rows.get((mesh, mode, 1), {}).get("illume")
+        one = rows.get((mesh, mode, 1), {}).get("illume") or []
         two = rows.get((mesh, mode, 2), {}).get("illume") or []
         x = frame_ms(one) if one else None
         for close in (True, False):
@@ -211,7 +211,6 @@ def table(args):
             cells.append("%.2f× (%d of %d runs)" % (x / y, len(part), len(two)) if x and y else
                          "— (0 of %d runs)" % len(two))
         # Paired scaling over the repeats k whose 1- and 2-thread runs both had even CPUs.
-        one = one or []
         ks = [k for k in range(min(len(one), len(two))) if even(one[k]) and even(two[k])]
         pr = paired([one[k] for k in ks], [[two[k] for k in ks]]) if len(ks) > 1 else None
         cells.append("%.2f× (%d of %d pairs)" % (pr, len(ks), len(two)) if pr else
