@@ -4,11 +4,15 @@
 
 use super::framebuffer::TILE;
 use super::setup::{Triangle, HALF, ONE};
+use crate::simd::WriteAhead;
 
 /// Per-tile lists of triangle indices, in submission order.
 pub struct Bins {
     /// `lists[tile]` holds indices into the chunk's triangle vector.
     pub lists: Vec<Vec<u32>>,
+    /// Set with more than one thread: each push hints the list's next line (16 entries on)
+    /// for writing ([`WriteAhead`]).
+    pub ahead: Option<WriteAhead>,
 }
 
 impl Bins {
@@ -16,6 +20,17 @@ impl Bins {
     pub fn new(tiles: usize) -> Self {
         Bins {
             lists: (0..tiles).map(|_| Vec::new()).collect(),
+            ahead: None,
+        }
+    }
+
+    /// Appends `index` to list `tile`.
+    #[inline(always)]
+    pub fn push(&mut self, tile: usize, index: u32) {
+        let list = &mut self.lists[tile];
+        list.push(index);
+        if let Some(w) = self.ahead {
+            w.hint(list.as_ptr().wrapping_add(list.len() + 16));
         }
     }
 
@@ -83,7 +98,7 @@ pub fn bin<V, F>(bins: &mut Bins, index: u32, tri: &Triangle<V, F>, tiles_x: u32
                     continue;
                 }
             }
-            bins.lists[(ty as u32 * tiles_x + tx as u32) as usize].push(index);
+            bins.push((ty as u32 * tiles_x + tx as u32) as usize, index);
         }
     }
 }

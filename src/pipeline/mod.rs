@@ -93,6 +93,9 @@ struct Chunk<V, F> {
     culled: u64,
     cluster_culled: u64,
     clipped: u64,
+    /// Set with more than one thread: each push hints the set-up triangle or point
+    /// [`AHEAD`] places on for writing.
+    ahead: Option<simd::WriteAhead>,
 }
 
 impl<V, F> Default for Chunk<V, F> {
@@ -104,12 +107,17 @@ impl<V, F> Default for Chunk<V, F> {
             culled: 0,
             cluster_culled: 0,
             clipped: 0,
+            ahead: None,
         }
     }
 }
 
 /// How many bin entries ahead the tile raster prefetches set-up triangles.
 const PREFETCH: usize = 4;
+
+/// How many set-up triangles or points ahead of its stores the front end hints lines for
+/// writing (~2.7 KB ahead for per-fragment Phong's triangles).
+const AHEAD: usize = 16;
 
 /// Bin-list tag of an index into [`Chunk::points`].
 const POINT: u32 = 1 << 31;
@@ -159,6 +167,9 @@ impl<V: Varyings, F: Copy> Chunk<V, F> {
     #[inline(always)]
     fn push_triangle(&mut self, tri: Triangle<V, F>, tiles_x: u32) -> bool {
         bin::bin(&mut self.bins, self.tris.len() as u32, &tri, tiles_x);
+        if let Some(w) = self.ahead {
+            w.hint(self.tris.as_ptr().wrapping_add(self.tris.len() + AHEAD));
+        }
         self.tris.push(tri);
         true
     }
@@ -166,7 +177,11 @@ impl<V: Varyings, F: Copy> Chunk<V, F> {
     #[inline(always)]
     fn push_point(&mut self, p: Point<V, F>, tiles_x: u32) -> bool {
         let [x, y] = p.xy.map(|c| c as u32 / framebuffer::TILE);
-        self.bins.lists[(y * tiles_x + x) as usize].push(POINT | self.points.len() as u32);
+        self.bins
+            .push((y * tiles_x + x) as usize, POINT | self.points.len() as u32);
+        if let Some(w) = self.ahead {
+            w.hint(self.points.as_ptr().wrapping_add(self.points.len() + AHEAD));
+        }
         self.points.push(p);
         true
     }
@@ -538,9 +553,20 @@ fn front_pass<'a, S: Shader>(
         tiles_x: fb.tiles_x(),
         cull: state.cull,
     };
+    // With more than one thread, the lines the front end writes were last read by the other
+    // workers' tiles: hint them for writing some stores ahead ([`simd::WriteAhead`]). Measured
+    // on the README's host, 2 threads, 1920×1080 per-fragment, alternated with the build
+    // before (eight pairs a mesh): 256×512 sphere set-up 1.81–2.04 → 1.51–1.75 ms (vCPUs
+    // close); bunny 2.34–2.98 → 1.21–1.56 with the vCPUs far apart, 0.93–1.11 → 0.95–1.18
+    // close. One thread: unchanged (no line to take back), so not hinted.
+    let ahead = (par::threads() > 1)
+        .then(simd::WriteAhead::detect)
+        .flatten();
     par::for_each_mut_local(&mut front[..chunks], |c, ch| {
         let range = c * per..((c + 1) * per).min(indices.len());
         ch.bins.reset(tiles);
+        ch.ahead = ahead;
+        ch.bins.ahead = ahead;
         front_end(shader, verts, &indices[range], c * per, skip, target, ch)
     });
     &front[..chunks]

@@ -7,7 +7,8 @@
 //! [`run`] and [`run_512`], after [`detected`] returned true (which [`detected_512`] implies);
 //! vectors are made only by the token's methods or from other vectors. So no intrinsic runs on
 //! a CPU without AVX2. The `unsafe` blocks (through [`avx!`]) rest on that argument and nothing
-//! else; the one other, in [`prefetch`], runs an SSE instruction, which needs no token. The
+//! else; the others, in [`prefetch`], [`has_prefetchw`] and [`prefetchw`], need no AVX2 token
+//! (SSE, CPUID; `prefetchw` rests on its own token, [`super::WriteAhead`]). The
 //! AVX-512 clone ([`run_512`]) adds no intrinsic: it only lets the compiler use AVX-512VL
 //! encodings for the same operations, and it is entered only after [`detected_512`].
 //!
@@ -131,6 +132,34 @@ pub(super) fn prefetch<T>(r: &T, once: bool) {
                 _mm_prefetch::<_MM_HINT_T0>(line)
             }
         };
+    }
+}
+
+/// Whether the CPU has `prefetchw` (PRFCHW, CPUID 8000_0001h ECX bit 8, on AMD since the
+/// K6-2 and on Intel since Broadwell).
+pub(super) fn has_prefetchw() -> bool {
+    // SAFETY: CPUID exists on every x86-64 CPU, and leaf 8000_0001h on all of them (the
+    // extended leaves are how long mode itself is detected); it changes no memory.
+    #[allow(unused_unsafe)]
+    let ecx = unsafe { __cpuid(0x8000_0001) }.ecx;
+    ecx & (1 << 8) != 0
+}
+
+/// [`super::WriteAhead::hint`]: `prefetchw` of every 64 bytes of the `T` at `p`.
+#[inline(always)]
+pub(super) fn prefetchw<T>(_: super::WriteAhead, p: *const T) {
+    let p = p.cast::<u8>();
+    for offset in (0..std::mem::size_of::<T>()).step_by(64) {
+        // SAFETY: a `WriteAhead` exists only after `has_prefetchw` found the instruction
+        // (`WriteAhead::detect`), so it does not trap; a prefetch changes no memory and
+        // never faults, whatever the address (hence `wrapping_add`, no dereference).
+        unsafe {
+            std::arch::asm!(
+                "prefetchw byte ptr [{p}]",
+                p = in(reg) p.wrapping_add(offset),
+                options(nostack, preserves_flags, readonly),
+            );
+        }
     }
 }
 

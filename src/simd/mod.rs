@@ -30,6 +30,49 @@ pub fn prefetch<T>(r: &T, once: bool) {
     let _ = (r, once);
 }
 
+/// The write prefetch (`prefetchw`), as a token that exists only where the CPU has it
+/// ([`WriteAhead::detect`]). A store to a line that another core read last must first take
+/// the line back from that core's cache; on the two-vCPU host of the README's peer runs, a
+/// round trip of ~100 ns or, when the vCPUs sit far apart, ~450 ns. The front end rewrites,
+/// every segment, the set-up triangles and bin lists the other worker's tiles read in the
+/// one before, and its stores queued behind those requests; a hint some stores ahead issues
+/// them early and side by side. Only a hint: no effect on results.
+#[derive(Clone, Copy, Debug)]
+pub struct WriteAhead(());
+
+/// 0: not detected yet; 1: no `prefetchw`; 2: there is.
+static WRITE_AHEAD: AtomicU8 = AtomicU8::new(0);
+
+impl WriteAhead {
+    /// The token when the CPU has the instruction (x86-64 CPUID 8000_0001h ECX bit 8, read
+    /// once); `None` elsewhere.
+    #[inline]
+    pub fn detect() -> Option<WriteAhead> {
+        let known = match WRITE_AHEAD.load(Ordering::Relaxed) {
+            0 => {
+                #[cfg(target_arch = "x86_64")]
+                let has = avx2::has_prefetchw();
+                #[cfg(not(target_arch = "x86_64"))]
+                let has = false;
+                WRITE_AHEAD.store(1 + has as u8, Ordering::Relaxed);
+                has
+            }
+            k => k == 2,
+        };
+        known.then_some(WriteAhead(()))
+    }
+
+    /// Hints that the lines of the `T` at `p` are about to be written. Any address: a
+    /// prefetch never faults, so `p` may point past the end of a buffer's capacity.
+    #[inline(always)]
+    pub fn hint<T>(self, p: *const T) {
+        #[cfg(target_arch = "x86_64")]
+        avx2::prefetchw(self, p);
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = p;
+    }
+}
+
 /// A token for an instruction set: the only way to make its vectors.
 pub trait Isa: Copy + Send + Sync + 'static {
     /// Eight `f32` lanes.
