@@ -135,8 +135,9 @@ pub(super) fn prefetch<T>(r: &T, once: bool) {
     }
 }
 
-/// Whether the CPU has `prefetchw` (PRFCHW, CPUID 8000_0001h ECX bit 8, on AMD since the
-/// K6-2 and on Intel since Broadwell).
+/// Whether the CPU reports `prefetchw` (PRFCHW: CPUID 8000_0001h ECX bit 8, set by Intel
+/// CPUs since Broadwell and by AMD's; a CPU that has the instruction without the bit is only
+/// not hinted).
 pub(super) fn has_prefetchw() -> bool {
     // SAFETY: CPUID exists on every x86-64 CPU, and leaf 8000_0001h on all of them (the
     // extended leaves are how long mode itself is detected); it changes no memory.
