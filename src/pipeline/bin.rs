@@ -11,7 +11,7 @@ pub struct Bins {
     /// `lists[tile]` holds indices into the chunk's triangle vector.
     pub lists: Vec<Vec<u32>>,
     /// Set with more than one thread: each push hints the list's next line (16 entries on)
-    /// for writing ([`WriteAhead`]).
+    /// for writing ([`WriteAhead`]); the chunk's triangle and point pushes use it too.
     pub ahead: Option<WriteAhead>,
 }
 
@@ -29,9 +29,7 @@ impl Bins {
     pub fn push(&mut self, tile: usize, index: u32) {
         let list = &mut self.lists[tile];
         list.push(index);
-        if let Some(w) = self.ahead {
-            w.hint(list.as_ptr().wrapping_add(list.len() + 16));
-        }
+        WriteAhead::past_end(self.ahead, list, 16);
     }
 
     /// Empties every list (keeping its memory) for `tiles` tiles.

@@ -93,9 +93,6 @@ struct Chunk<V, F> {
     culled: u64,
     cluster_culled: u64,
     clipped: u64,
-    /// Set with more than one thread: each push hints the set-up triangle or point
-    /// [`AHEAD`] places on for writing.
-    ahead: Option<simd::WriteAhead>,
 }
 
 impl<V, F> Default for Chunk<V, F> {
@@ -107,7 +104,6 @@ impl<V, F> Default for Chunk<V, F> {
             culled: 0,
             cluster_culled: 0,
             clipped: 0,
-            ahead: None,
         }
     }
 }
@@ -116,7 +112,7 @@ impl<V, F> Default for Chunk<V, F> {
 const PREFETCH: usize = 4;
 
 /// How many set-up triangles or points ahead of its stores the front end hints lines for
-/// writing (~2.7 KB ahead for per-fragment Phong's triangles).
+/// writing when [`bin::Bins::ahead`] is set (~2.7 KB ahead for per-fragment Phong's triangles).
 const AHEAD: usize = 16;
 
 /// Bin-list tag of an index into [`Chunk::points`].
@@ -167,9 +163,7 @@ impl<V: Varyings, F: Copy> Chunk<V, F> {
     #[inline(always)]
     fn push_triangle(&mut self, tri: Triangle<V, F>, tiles_x: u32) -> bool {
         bin::bin(&mut self.bins, self.tris.len() as u32, &tri, tiles_x);
-        if let Some(w) = self.ahead {
-            w.hint(self.tris.as_ptr().wrapping_add(self.tris.len() + AHEAD));
-        }
+        simd::WriteAhead::past_end(self.bins.ahead, &self.tris, AHEAD);
         self.tris.push(tri);
         true
     }
@@ -179,9 +173,7 @@ impl<V: Varyings, F: Copy> Chunk<V, F> {
         let [x, y] = p.xy.map(|c| c as u32 / framebuffer::TILE);
         self.bins
             .push((y * tiles_x + x) as usize, POINT | self.points.len() as u32);
-        if let Some(w) = self.ahead {
-            w.hint(self.points.as_ptr().wrapping_add(self.points.len() + AHEAD));
-        }
+        simd::WriteAhead::past_end(self.bins.ahead, &self.points, AHEAD);
         self.points.push(p);
         true
     }
@@ -565,7 +557,6 @@ fn front_pass<'a, S: Shader>(
     par::for_each_mut_local(&mut front[..chunks], |c, ch| {
         let range = c * per..((c + 1) * per).min(indices.len());
         ch.bins.reset(tiles);
-        ch.ahead = ahead;
         ch.bins.ahead = ahead;
         front_end(shader, verts, &indices[range], c * per, skip, target, ch)
     });

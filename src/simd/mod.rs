@@ -40,26 +40,26 @@ pub fn prefetch<T>(r: &T, once: bool) {
 #[derive(Clone, Copy, Debug)]
 pub struct WriteAhead(());
 
-/// 0: not detected yet; 1: no `prefetchw`; 2: there is.
-static WRITE_AHEAD: AtomicU8 = AtomicU8::new(0);
-
 impl WriteAhead {
     /// The token when the CPU has the instruction (x86-64 CPUID 8000_0001h ECX bit 8, read
     /// once); `None` elsewhere.
     #[inline]
     pub fn detect() -> Option<WriteAhead> {
-        let known = match WRITE_AHEAD.load(Ordering::Relaxed) {
-            0 => {
-                #[cfg(target_arch = "x86_64")]
-                let has = avx2::has_prefetchw();
-                #[cfg(not(target_arch = "x86_64"))]
-                let has = false;
-                WRITE_AHEAD.store(1 + has as u8, Ordering::Relaxed);
-                has
-            }
-            k => k == 2,
-        };
-        known.then_some(WriteAhead(()))
+        static HAS: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+        #[cfg(target_arch = "x86_64")]
+        let has = *HAS.get_or_init(avx2::has_prefetchw);
+        #[cfg(not(target_arch = "x86_64"))]
+        let has = *HAS.get_or_init(|| false);
+        has.then_some(WriteAhead(()))
+    }
+
+    /// With `ahead`, hints the element `n` places past the end of `v` (where a push will
+    /// write `n` pushes from now) for writing; without, nothing.
+    #[inline(always)]
+    pub fn past_end<T>(ahead: Option<WriteAhead>, v: &[T], n: usize) {
+        if let Some(w) = ahead {
+            w.hint(v.as_ptr().wrapping_add(v.len() + n));
+        }
     }
 
     /// Hints that the lines of the `T` at `p` are about to be written. Any address: a
