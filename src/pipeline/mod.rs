@@ -179,8 +179,16 @@ impl<V: Varyings, F: Copy> Chunk<V, F> {
     }
 }
 
-/// Triangles per front-end chunk at most; there are also at least 4 chunks per thread.
-const MAX_CHUNK: usize = 16384;
+/// Where the front end's chunks start within each worker's share of a segment, in
+/// sixteenths of the share, on one thread: four equal chunks.
+const PIECES_ONE: &[usize] = &[0, 4, 8, 12];
+/// The same on more threads: decreasing sizes, so that the chunks still waiting when a
+/// worker has run out of its own (it then takes the others' next ones) are small and the
+/// pass ends with every worker busy. With four equal chunks a worker, the 2-thread front
+/// end of the 256×512 sphere (1080p, per-fragment) waited ~60 µs a segment, ~0.25 ms a
+/// frame, for the last chunk; with these, set-up medians of alternated runs went 1.570 →
+/// 1.536 ms (eight pairs), 4.19 M sphere 19.28 → 18.91 (twelve), bunny 1.063 → 0.804 (six).
+const PIECES_MANY: &[usize] = &[0, 6, 10, 12, 14, 15];
 /// Triangles per segment: the unit the pipeline streams a draw in (working memory about
 /// 64 Ki × the set-up triangle size, e.g. ~14 MB for per-fragment Phong).
 const SEGMENT: usize = 1 << 16;
@@ -531,11 +539,17 @@ fn front_pass<'a, S: Shader>(
     front: &'a mut Vec<Chunk<S::Varyings, S::Face>>,
 ) -> &'a [Chunk<S::Varyings, S::Face>] {
     let tiles = (fb.tiles_x() * fb.tiles_y()) as usize;
-    let per = indices
-        .len()
-        .div_ceil(4 * par::threads())
-        .clamp(1, MAX_CHUNK);
-    let chunks = indices.len().div_ceil(per);
+    let threads = par::threads();
+    let pieces = if threads > 1 { PIECES_MANY } else { PIECES_ONE };
+    // Chunk c starts at `start(c)`: piece c % P of share c / P (P pieces a share); `start`
+    // of the chunk past the last is the segment's end.
+    let n = indices.len();
+    let start = |c: usize| {
+        let (share, piece) = (c / pieces.len(), c % pieces.len());
+        let (a, b) = (share * n / threads, (share + 1) * n / threads);
+        a + (b - a) * pieces[piece] / 16
+    };
+    let chunks = threads * pieces.len();
     if front.len() < chunks {
         front.resize_with(chunks, Chunk::default);
     }
@@ -555,10 +569,18 @@ fn front_pass<'a, S: Shader>(
         .then(simd::WriteAhead::detect)
         .flatten();
     par::for_each_mut_local(&mut front[..chunks], |c, ch| {
-        let range = c * per..((c + 1) * per).min(indices.len());
+        let range = start(c)..start(c + 1);
         ch.bins.reset(tiles);
         ch.bins.ahead = ahead;
-        front_end(shader, verts, &indices[range], c * per, skip, target, ch)
+        front_end(
+            shader,
+            verts,
+            &indices[range.clone()],
+            range.start,
+            skip,
+            target,
+            ch,
+        )
     });
     &front[..chunks]
 }
