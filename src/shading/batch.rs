@@ -309,10 +309,6 @@ impl<F: Float, const G: usize> V<F, G> {
         V(each(self.0, |x, _| x.sqrt()))
     }
     #[inline(always)]
-    fn abs(self) -> Self {
-        V(each(self.0, |x, _| x.abs()))
-    }
-    #[inline(always)]
     fn min(self, o: Self) -> Self {
         self.map2(o, F::min)
     }
@@ -419,11 +415,17 @@ impl<const G: usize> simd::Kernel for ShadeKernel<'_, G> {
                     splat(plan.eye.y) - p[1],
                     splat(plan.eye.z) - p[2],
                 ];
-                let rcp = one / dot(d, d).sqrt();
-                let ok = rcp.is_finite() & rcp.simd_gt(zero);
+                // With 2⁻¹⁰⁰ ≤ |d|² ≤ 2¹⁰⁰ (false for NaN) the reciprocal is finite and
+                // positive, and one normalisation leaves |v|² within 12 half-ulps (7e-7) of 1
+                // (|d|² 3, √ 1 + 1.5, 1/x 1, each product 1, |v|² doubles that, the check's
+                // own dot 3), below `unit_or_zero`'s 1e-6: the scalar path would keep v, so
+                // |v|² need not be computed. Otherwise, the scalar path.
+                let dd = dot(d, d);
+                let usual = dd.simd_ge(splat(f32::from_bits(0x0D80_0000)))
+                    & dd.simd_le(splat(f32::from_bits(0x7180_0000)));
+                let rcp = one / dd.sqrt();
                 let v = each(d, |c, _| c * rcp);
-                let unit = (dot(v, v) - one).abs().simd_le(splat(1e-6));
-                (v, (!(ok & unit)).to_bitmask())
+                (v, (!usual).to_bitmask())
             }
         };
         // Σ starts from the ambient term Ia·ka, as in the scalar path.
@@ -576,6 +578,35 @@ mod tests {
         fn v(&mut self, s: f32) -> Vec3 {
             Vec3::new(self.f() - 0.5, self.f() - 0.5, self.f() - 0.5) * s
         }
+    }
+
+    /// The view vector's shortcut: wherever 2⁻¹⁰⁰ ≤ |d|² ≤ 2¹⁰⁰, one normalisation is what
+    /// the scalar path (`normalize_or_zero`, then `unit_or_zero`) returns, so the batch
+    /// path may skip the |v|² check there. Random directions (and ones with a component far
+    /// below the others) at every scale from 2⁻⁵⁰ to 2⁵⁰.
+    #[test]
+    fn one_normalisation_is_unit_in_the_usual_range() {
+        let mut rng = Rng(0x2545_F491_4F6C_DD1D);
+        let (lo, hi) = (2f32.powi(-100), 2f32.powi(100));
+        let mut checked = 0;
+        for e in -50..=50 {
+            for k in 0..2000 {
+                let mut d = rng.v(2f32.powi(e));
+                if k % 4 == 0 {
+                    d.x *= 1e-20;
+                }
+                let dd = d.dot(d);
+                if !(lo..=hi).contains(&dd) {
+                    continue;
+                }
+                let v = d * (1.0 / dd.sqrt());
+                let n = d.normalize_or_zero();
+                assert_eq!(n, v, "{d:?}");
+                assert_eq!(crate::illumination::unit_or_zero(n), n, "{d:?}");
+                checked += 1;
+            }
+        }
+        assert!(checked > 190_000, "{checked}");
     }
 
     /// The batch path equals the scalar `shade` at every lane, for every model it covers,
