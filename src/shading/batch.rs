@@ -18,6 +18,10 @@ use crate::scene::{Camera, Projection};
 use crate::simd::{self, Float, Isa, Mask};
 use std::ops::{Add, AddAssign, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
+/// The range of |eye − p|² (2⁻¹⁰⁰ ..= 2¹⁰⁰) in which one normalisation of the view vector is
+/// what the scalar path returns (see the view vector in `ShadeKernel::run`).
+const USUAL_DD: [f32; 2] = [f32::from_bits(0x0D80_0000), f32::from_bits(0x7180_0000)];
+
 type L = [f32; LANES];
 
 /// Specular lobe of the plan.
@@ -421,8 +425,7 @@ impl<const G: usize> simd::Kernel for ShadeKernel<'_, G> {
                 // own dot 3), below `unit_or_zero`'s 1e-6: the scalar path would keep v, so
                 // |v|² need not be computed. Otherwise, the scalar path.
                 let dd = dot(d, d);
-                let usual = dd.simd_ge(splat(f32::from_bits(0x0D80_0000)))
-                    & dd.simd_le(splat(f32::from_bits(0x7180_0000)));
+                let usual = dd.simd_ge(splat(USUAL_DD[0])) & dd.simd_le(splat(USUAL_DD[1]));
                 let rcp = one / dd.sqrt();
                 let v = each(d, |c, _| c * rcp);
                 (v, (!usual).to_bitmask())
@@ -587,7 +590,8 @@ mod tests {
     #[test]
     fn one_normalisation_is_unit_in_the_usual_range() {
         let mut rng = Rng(0x2545_F491_4F6C_DD1D);
-        let (lo, hi) = (2f32.powi(-100), 2f32.powi(100));
+        let [lo, hi] = USUAL_DD;
+        assert_eq!([lo, hi], [2f32.powi(-100), 2f32.powi(100)]);
         let mut checked = 0;
         for e in -50..=50 {
             for k in 0..2000 {
