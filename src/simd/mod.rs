@@ -45,12 +45,13 @@ impl WriteAhead {
     /// once); `None` elsewhere.
     #[inline]
     pub fn detect() -> Option<WriteAhead> {
-        static HAS: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
         #[cfg(target_arch = "x86_64")]
-        let has = *HAS.get_or_init(avx2::has_prefetchw);
+        {
+            static HAS: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+            (*HAS.get_or_init(avx2::has_prefetchw)).then_some(WriteAhead(()))
+        }
         #[cfg(not(target_arch = "x86_64"))]
-        let has = *HAS.get_or_init(|| false);
-        has.then_some(WriteAhead(()))
+        None
     }
 
     /// With `ahead`, hints the element `n` places past the end of `v` (where a push will
