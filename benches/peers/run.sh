@@ -26,7 +26,9 @@
 # Writes to the results folder: raw.jsonl (one line per renderer run, the renderer's own JSON
 # under "result", the core-to-core round trip measured just before it as core_rtt_ns, see
 # core_rtt.rs, and each CPU's FMA throughput measured just before it as fma_per_ns, see
-# fma_rate.rs), table.md (the tables, machine load, versions), compare.txt (image metrics),
+# fma_rate.rs; with taskset and two CPUs, also two 1-thread illume runs at once per row and
+# repeat, pinned one to each CPU, as renderer illume-beside: the scaling's ceiling in the
+# tables), table.md (the tables, machine load, versions), compare.txt (image metrics),
 # images/ (the 32x64-sphere images of all three renderers).
 set -euo pipefail
 
@@ -190,6 +192,40 @@ run() {
   rm -f "$so" "$se"
 }
 
+# beside MESH MODE OBJ: two 1-thread illume runs at once, pinned one to each of the first two
+# CPUs. What two independent threads get from the machine at that moment (shared caches and
+# memory, other guests on the host's cores) bounds what a 2-thread run can scale to:
+# summarize.py's ceiling. Recorded as renderer illume-beside, one line per CPU.
+beside() {
+  local m="$1" mode="$2" obj="$3" c0 c1 rtt fma i rc0=0 rc1=0 pid
+  read -r c0 c1 _ <<< "$CPUS"
+  rtt="$("$RTT" | "$PY" -c 'import json,sys; print(json.load(sys.stdin)["core_rtt_ns"])')"
+  fma="$(fma_rates)"
+  local so0 so1 se0 se1
+  so0="$(mktemp)"; so1="$(mktemp)"; se0="$(mktemp)"; se1="$(mktemp)"
+  local cmd=("$ILLUME" render "$obj" --size ${W}x${H} --shading "$mode" --threads 1
+    --frames "$FRAMES" --stats --linear)
+  taskset -c "$c0" "${cmd[@]}" -o "$SCRATCH/img/beside0.png" > "$so0" 2> "$se0" & pid=$!
+  taskset -c "$c1" "${cmd[@]}" -o "$SCRATCH/img/beside1.png" > "$so1" 2> "$se1" || rc1=$?
+  wait "$pid" || rc0=$?
+  local ms=()
+  for i in 0 1; do
+    local so se rc line
+    if [ $i = 0 ]; then so="$so0"; se="$se0"; rc=$rc0; else so="$so1"; se="$se1"; rc=$rc1; fi
+    line="$(tail -n 1 "$so")"
+    if [ "$rc" = 0 ] && [ "${line:0:1}" = "{" ]; then
+      record illume-beside "$m" "$mode" 1 "$line" "" "$rtt" "$fma"
+      ms+=("$("$PY" -c 'import json,sys; print(json.loads(sys.argv[1])["median_frame_ms"])' "$line")")
+    else
+      record illume-beside "$m" "$mode" 1 "" "exit $rc: $(tail -n 3 "$se" | tr '\n' ' ')" "$rtt" "$fma"
+      ms+=(FAILED)
+    fi
+  done
+  log "$(printf '%-17s %-7s 1 thr  illume ×2 side by side on CPUs %s and %s: %s / %s ms' "$m" "$mode" \
+    "$c0" "$c1" "${ms[0]}" "${ms[1]}")"
+  rm -f "$so0" "$so1" "$se0" "$se1"
+}
+
 # Repeats outermost within a mesh x mode: run k of every renderer at 1 and at 2 threads lie
 # next to each other in time, so the paired ratios (summarize.py) compare runs that saw the
 # same state of a shared host.
@@ -211,6 +247,9 @@ for m in "${MESHES[@]}"; do
             --frames "$FRAMES" --out "${img}_euc.png"
         fi
       done
+      if [ "$(wc -w <<< "$CPUS")" -ge 2 ]; then
+        beside "$name" "$mode" "$obj"
+      fi
     done
   done
 done

@@ -10,6 +10,11 @@
       measured before each (run.sh's core_rtt probe): vCPUs close (< 250 ns) or far apart,
       and gives illume's paired scaling over the repeats whose CPUs were even: every CPU's FMA
       throughput (run.sh's fma_rate probe, before each run) within 10 % of the fastest's.
+      The scaling table's ceiling: in repeat k, illume's 1-thread time over each of the two
+      1-thread runs made at once pinned one per CPU (run.sh's illume-beside), summed — the
+      throughput two independent threads got from the machine relative to one alone, 2.00 on
+      an idle machine with even CPUs — and illume's paired scaling over that ceiling, per
+      repeat: how much of what the machine offered the 2-thread run used.
       With repeats, both tables add *paired* ratios: run k of illume against run k of the
       faster peer (and illume's run k at 1 thread against its run k at 2), which run.sh makes
       neighbours in time, the median of those R ratios — a shared host's slow and fast phases
@@ -183,8 +188,9 @@ def table(args):
     out.append("Scaling, 1 → 2 threads (frame time at 1 thread / at 2 threads; 2.00 is perfect):")
     out.append("")
     out.append("| mesh | mode | illume | illume, paired | llvmpipe | illume, vCPUs close "
-               "| illume, vCPUs far | illume, paired, CPUs even |")
-    out.append("|---|---|---:|---:|---:|---:|---:|---:|")
+               "| illume, vCPUs far | illume, paired, CPUs even | ceiling: two 1-thread runs at once "
+               "| illume, paired / ceiling |")
+    out.append("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|")
     seen = set()
     for mesh, mode, _ in order:
         if (mesh, mode) in seen:
@@ -215,7 +221,19 @@ def table(args):
         pr = paired([one[k] for k in ks], [[two[k] for k in ks]]) if len(ks) > 1 else None
         cells.append("%.2f× (%d of %d pairs)" % (pr, len(ks), len(two)) if pr else
                      "— (%d of %d pairs)" % (len(ks), len(two)))
-        out.append("| %s | %s | %s | %s | %s | %s | %s | %s |" % (mesh, mode, *cells))
+        # Ceiling: repeat k's 1-thread time over the two side-by-side runs' times, summed.
+        pair = rows.get((mesh, mode, 1), {}).get("illume-beside") or []
+        ceil, eff = [], []
+        for k in range(min(len(one), len(two), len(pair) // 2)):
+            t1, t2 = run_ms(one[k]), run_ms(two[k])
+            b0, b1 = run_ms(pair[2 * k]), run_ms(pair[2 * k + 1])
+            if None in (t1, t2, b0, b1):
+                continue
+            ceil.append(t1 / b0 + t1 / b1)
+            eff.append((t1 / t2) / ceil[-1])
+        cells.append("%.2f× (%d)" % (median(ceil), len(ceil)) if ceil else "—")
+        cells.append("%.0f %%" % (100 * median(eff)) if eff else "—")
+        out.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (mesh, mode, *cells))
     out.append("")
     out.append("Core round trip: two threads handing a cache line back and forth (core_rtt.rs), "
                "measured before every run. On a VM the vCPUs' placement changes now and then; "
@@ -227,6 +245,13 @@ def table(args):
                "fastest before both runs of the pair; a throughput-bound 1 → 2 thread scaling "
                "cannot exceed (sum of the rates) / (the rate of the 1-thread run's CPU)."
                % (100 * (1 - EVEN)))
+    out.append("Ceiling: two 1-thread illume runs at once, pinned one to each CPU, after each "
+               "repeat's 2-thread runs; the 1-thread run's time over each of theirs, summed (the "
+               "median over the repeats, their count in brackets). It is 2.00× when two threads "
+               "do not slow each other; shared memory bandwidth, shared caches and other guests "
+               "on the host's cores lower it, and a 2-thread run of the same frames cannot "
+               "exceed it by more than noise. Paired / ceiling: per repeat, the paired scaling "
+               "over the ceiling, the median.")
     if args.compare:
         out += ["", "Image cross-check (sphere 32×64, 1 thread; `illume compare`):", "", "```"]
         out += open(args.compare).read().rstrip("\n").splitlines() + ["```"]
