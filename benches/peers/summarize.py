@@ -10,11 +10,11 @@
       measured before each (run.sh's core_rtt probe): vCPUs close (< 250 ns) or far apart,
       and gives illume's paired scaling over the repeats whose CPUs were even: every CPU's FMA
       throughput (run.sh's fma_rate probe, before each run) within 10 % of the fastest's.
-      The scaling table's ceiling: in repeat k, illume's 1-thread time over each of the two
-      1-thread runs made at once pinned one per CPU (run.sh's illume-beside), summed — the
-      throughput two independent threads got from the machine relative to one alone, 2.00 on
-      an idle machine with even CPUs — and illume's paired scaling over that ceiling, per
-      repeat: how much of what the machine offered the 2-thread run used.
+      The scaling table's ceiling: in repeat k, each CPU's 1-thread time alone (run.sh's
+      illume-alone, pinned) over its time while a second 1-thread run works on the other CPU
+      (illume-beside), summed — the throughput two independent threads got from the machine
+      relative to one alone, 2.00 when they do not slow each other — and illume's paired
+      scaling over that ceiling, per repeat.
       With repeats, both tables add *paired* ratios: run k of illume against run k of the
       faster peer (and illume's run k at 1 thread against its run k at 2), which run.sh makes
       neighbours in time, the median of those R ratios — a shared host's slow and fast phases
@@ -221,15 +221,17 @@ def table(args):
         pr = paired([one[k] for k in ks], [[two[k] for k in ks]]) if len(ks) > 1 else None
         cells.append("%.2f× (%d of %d pairs)" % (pr, len(ks), len(two)) if pr else
                      "— (%d of %d pairs)" % (len(ks), len(two)))
-        # Ceiling: repeat k's 1-thread time over the two side-by-side runs' times, summed.
+        # Ceiling: in repeat k, each CPU's time alone over its time beside the other, summed.
+        alone = rows.get((mesh, mode, 1), {}).get("illume-alone") or []
         pair = rows.get((mesh, mode, 1), {}).get("illume-beside") or []
         ceil, eff = [], []
-        for k in range(min(len(one), len(two), len(pair) // 2)):
+        for k in range(min(len(one), len(two), len(alone) // 2, len(pair) // 2)):
             t1, t2 = run_ms(one[k]), run_ms(two[k])
+            a0, a1 = run_ms(alone[2 * k]), run_ms(alone[2 * k + 1])
             b0, b1 = run_ms(pair[2 * k]), run_ms(pair[2 * k + 1])
-            if None in (t1, t2, b0, b1):
+            if None in (t1, t2, a0, a1, b0, b1):
                 continue
-            ceil.append(t1 / b0 + t1 / b1)
+            ceil.append(a0 / b0 + a1 / b1)
             eff.append((t1 / t2) / ceil[-1])
         cells.append("%.2f× (%d)" % (median(ceil), len(ceil)) if ceil else "—")
         cells.append("%.0f %%" % (100 * median(eff)) if eff else "—")
@@ -245,12 +247,13 @@ def table(args):
                "fastest before both runs of the pair; a throughput-bound 1 → 2 thread scaling "
                "cannot exceed (sum of the rates) / (the rate of the 1-thread run's CPU)."
                % (100 * (1 - EVEN)))
-    out.append("Ceiling: two 1-thread illume runs at once, pinned one to each CPU, after each "
-               "repeat's 2-thread runs; the 1-thread run's time over each of theirs, summed (the "
-               "median over the repeats, their count in brackets). It is 2.00× when two threads "
+    out.append("Ceiling: after each repeat's 2-thread runs, a 1-thread illume run pinned to "
+               "each CPU alone, then two at once, one pinned to each; each CPU's time alone over "
+               "its time beside the other, summed (the median over the repeats, their count in "
+               "brackets). It is 2.00× when two threads "
                "do not slow each other; shared memory bandwidth, shared caches and other guests "
-               "on the host's cores lower it, and a 2-thread run of the same frames cannot "
-               "exceed it by more than noise. Paired / ceiling: per repeat, the paired scaling "
+               "on the host's cores lower it. Not a strict bound: the two runs hold two meshes and "
+               "framebuffers, a 2-thread run one. Paired / ceiling: per repeat, the paired scaling "
                "over the ceiling, the median.")
     if args.compare:
         out += ["", "Image cross-check (sphere 32×64, 1 thread; `illume compare`):", "", "```"]
