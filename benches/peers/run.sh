@@ -28,8 +28,9 @@
 # core_rtt.rs, and each CPU's FMA throughput measured just before it as fma_per_ns, see
 # fma_rate.rs; with taskset and two CPUs, also per row and repeat a 1-thread illume run pinned
 # to each CPU in turn, as renderer illume-alone, then two at once, one on each, as renderer
-# illume-beside: the scaling's ceiling in the tables), table.md (the tables, machine load, versions), compare.txt (image metrics),
-# images/ (the 32x64-sphere images of all three renderers).
+# illume-beside: the scaling's ceiling in the tables), table.md (the tables, machine load,
+# versions), compare.txt (image metrics), images/ (the 32x64-sphere images of all three
+# renderers).
 set -euo pipefail
 
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -198,19 +199,18 @@ run() {
 # memory, other guests on the host's cores) is what two independent threads get from the
 # machine at that moment: summarize.py's ceiling for the 2-thread scaling.
 beside() {
-  local m="$1" mode="$2" obj="$3" c0 c1 rtt fma i rc0=0 rc1=0 pid
+  local m="$1" mode="$2" obj="$3" c0 c1 c rtt fma i rc0=0 rc1=0 pid
   read -r c0 c1 _ <<< "$CPUS"
+  local cmd=("$ILLUME" render "$obj" --size ${W}x${H} --shading "$mode" --threads 1
+    --frames "$FRAMES" --stats --linear)
+  # First each CPU alone (what its frames take while the other idles), then both at once.
+  for c in "$c0" "$c1"; do
+    run illume-alone "$m" "$mode" 1 -- taskset -c "$c" "${cmd[@]}" -o "$SCRATCH/img/alone.png"
+  done
   rtt="$("$RTT" | "$PY" -c 'import json,sys; print(json.load(sys.stdin)["core_rtt_ns"])')"
   fma="$(fma_rates)"
   local so0 so1 se0 se1
   so0="$(mktemp)"; so1="$(mktemp)"; se0="$(mktemp)"; se1="$(mktemp)"
-  local cmd=("$ILLUME" render "$obj" --size ${W}x${H} --shading "$mode" --threads 1
-    --frames "$FRAMES" --stats --linear)
-  # First each CPU alone (what its frames take while the other idles), then both at once.
-  local c
-  for c in "$c0" "$c1"; do
-    run illume-alone "$m" "$mode" 1 -- taskset -c "$c" "${cmd[@]}" -o "$SCRATCH/img/beside0.png"
-  done
   taskset -c "$c0" "${cmd[@]}" -o "$SCRATCH/img/beside0.png" > "$so0" 2> "$se0" & pid=$!
   taskset -c "$c1" "${cmd[@]}" -o "$SCRATCH/img/beside1.png" > "$so1" 2> "$se1" || rc1=$?
   wait "$pid" || rc0=$?

@@ -155,7 +155,7 @@ def table(args):
         dens = [recs[r] for r in ("llvmpipe", "euc") if r in recs]
         pr = paired(recs.get("illume", []), dens) if dens else None
         pair = "—" if pr is None else "%.2f×" % pr
-        load = max(d.get("load1", 0.0) for r in recs for d in recs[r])
+        load = max(d.get("load1", 0.0) for r in RENDERERS for d in recs.get(r, []))
         lp = [(d.get("result") or {}).get("foreign_cpu_ms_per_frame") for d in recs.get("llvmpipe", [])]
         lp = [x for x in lp if x is not None]
         foreign = max(lp) if lp else None
@@ -167,7 +167,7 @@ def table(args):
             cells[0], cells[1], cells[2], ratio, pair, load,
             "—" if foreign is None else "%.0f" % foreign, trips, fma))
     out.append("")
-    runs = max(len(v) for recs in rows.values() for v in recs.values())
+    runs = max(len(recs.get(r, [])) for recs in rows.values() for r in RENDERERS)
     if runs > 1:
         out.append("Each time is the median of %d runs' median frame times (the runs interleaved: "
                    "illume, llvmpipe, euc at 1 thread, illume, llvmpipe at 2, again); others' CPU is the largest of the "
@@ -250,9 +250,8 @@ def table(args):
     out.append("Ceiling: after each repeat's 2-thread runs, a 1-thread illume run pinned to "
                "each CPU alone, then two at once, one pinned to each; each CPU's time alone over "
                "its time beside the other, summed (the median over the repeats, their count in "
-               "brackets). It is 2.00× when two threads "
-               "do not slow each other; shared memory bandwidth, shared caches and other guests "
-               "on the host's cores lower it. Not a strict bound: the two runs hold two meshes and "
+               "brackets). It is 2.00× when two threads do not slow each other; shared memory "
+               "bandwidth, shared caches and other guests on the host's cores lower it. Not a strict bound: the two runs hold two meshes and "
                "framebuffers, a 2-thread run one. Paired / ceiling: per repeat, the paired scaling "
                "over the ceiling, the median.")
     if args.compare:
