@@ -128,6 +128,10 @@ if command -v taskset > /dev/null; then
 else
   log "no taskset (util-linux): the FMA rates are not recorded"
 fi
+# core_rtt: the core-to-core round trip in ns, now
+core_rtt() {
+  "$RTT" | "$PY" -c 'import json,sys; print(json.load(sys.stdin)["core_rtt_ns"])'
+}
 # fma_rates: a JSON list of the FMA lanes per ns of each CPU in $CPUS (null without taskset)
 fma_rates() {
   [ -n "$CPUS" ] || { echo null; return; }
@@ -177,12 +181,19 @@ record() {
 run() {
   local r="$1" m="$2" mode="$3" t="$4"; shift 5
   local so se rc=0 rtt fma
-  rtt="$("$RTT" | "$PY" -c 'import json,sys; print(json.load(sys.stdin)["core_rtt_ns"])')"
+  rtt="$(core_rtt)"
   fma="$(fma_rates)"
   so="$(mktemp)"; se="$(mktemp)"
   "$@" > "$so" 2> "$se" || rc=$?
+  report "$r" "$m" "$mode" "$t" "$rc" "$so" "$se" "$rtt" "$fma"
+}
+
+# report RENDERER MESH MODE THREADS RC STDOUT_FILE STDERR_FILE RTT_NS FMA_RATES: records and logs
+# a finished run (its last stdout line must be its JSON), then deletes the two files
+report() {
+  local r="$1" m="$2" mode="$3" t="$4" rc="$5" so="$6" se="$7" rtt="$8" fma="$9"
   local line; line="$(tail -n 1 "$so")"
-  if [ $rc = 0 ] && [ "${line:0:1}" = "{" ]; then
+  if [ "$rc" = 0 ] && [ "${line:0:1}" = "{" ]; then
     record "$r" "$m" "$mode" "$t" "$line" "" "$rtt" "$fma"
     log "$(printf '%-17s %-7s %d thr  %-8s %s ms  (core round trip %s ns, FMA/ns per CPU %s)' "$m" "$mode" "$t" "$r" \
       "$("$PY" -c 'import json,sys; d=json.loads(sys.argv[1]); print(d.get("median_frame_ms", d.get("ms_median")))' "$line")" "$rtt" "$fma")"
@@ -195,41 +206,26 @@ run() {
 
 # beside MESH MODE OBJ: a 1-thread illume run pinned to each of the first two CPUs in turn
 # (renderer illume-alone), then two at once, one pinned to each (illume-beside, one line per
-# CPU). How much each CPU's frames slow down while the other works too (shared caches and
-# memory, other guests on the host's cores) is what two independent threads get from the
-# machine at that moment: summarize.py's ceiling for the 2-thread scaling.
+# CPU, CPU order). How much each CPU's frames slow down while the other works too (shared
+# caches and memory, other guests on the host's cores) is what two independent threads get
+# from the machine at that moment: summarize.py's ceiling for the 2-thread scaling.
 beside() {
-  local m="$1" mode="$2" obj="$3" c0 c1 c rtt fma i rc0=0 rc1=0 pid
+  local m="$1" mode="$2" obj="$3" c0 c1 c rtt fma rc0=0 rc1=0 pid so0 so1 se0 se1
   read -r c0 c1 _ <<< "$CPUS"
   local cmd=("$ILLUME" render "$obj" --size ${W}x${H} --shading "$mode" --threads 1
     --frames "$FRAMES" --stats --linear)
-  # First each CPU alone (what its frames take while the other idles), then both at once.
   for c in "$c0" "$c1"; do
     run illume-alone "$m" "$mode" 1 -- taskset -c "$c" "${cmd[@]}" -o "$SCRATCH/img/alone.png"
   done
-  rtt="$("$RTT" | "$PY" -c 'import json,sys; print(json.load(sys.stdin)["core_rtt_ns"])')"
+  # Both at once, the probes just before: run's own probes would start them apart.
+  rtt="$(core_rtt)"
   fma="$(fma_rates)"
-  local so0 so1 se0 se1
   so0="$(mktemp)"; so1="$(mktemp)"; se0="$(mktemp)"; se1="$(mktemp)"
   taskset -c "$c0" "${cmd[@]}" -o "$SCRATCH/img/beside0.png" > "$so0" 2> "$se0" & pid=$!
   taskset -c "$c1" "${cmd[@]}" -o "$SCRATCH/img/beside1.png" > "$so1" 2> "$se1" || rc1=$?
   wait "$pid" || rc0=$?
-  local ms=()
-  for i in 0 1; do
-    local so se rc line
-    if [ $i = 0 ]; then so="$so0"; se="$se0"; rc=$rc0; else so="$so1"; se="$se1"; rc=$rc1; fi
-    line="$(tail -n 1 "$so")"
-    if [ "$rc" = 0 ] && [ "${line:0:1}" = "{" ]; then
-      record illume-beside "$m" "$mode" 1 "$line" "" "$rtt" "$fma"
-      ms+=("$("$PY" -c 'import json,sys; print(json.loads(sys.argv[1])["median_frame_ms"])' "$line")")
-    else
-      record illume-beside "$m" "$mode" 1 "" "exit $rc: $(tail -n 3 "$se" | tr '\n' ' ')" "$rtt" "$fma"
-      ms+=(FAILED)
-    fi
-  done
-  log "$(printf '%-17s %-7s 1 thr  illume ×2 side by side on CPUs %s and %s: %s / %s ms' "$m" "$mode" \
-    "$c0" "$c1" "${ms[0]}" "${ms[1]}")"
-  rm -f "$so0" "$so1" "$se0" "$se1"
+  report illume-beside "$m" "$mode" 1 "$rc0" "$so0" "$se0" "$rtt" "$fma"
+  report illume-beside "$m" "$mode" 1 "$rc1" "$so1" "$se1" "$rtt" "$fma"
 }
 
 # Repeats outermost within a mesh x mode: run k of every renderer at 1 and at 2 threads lie

@@ -402,9 +402,9 @@ impl<const G: usize> simd::Kernel for ShadeKernel<'_, G> {
         let n_ok = rcp.is_finite() & rcp.simd_gt(zero);
         let r = n_ok.select(rcp, zero);
         let nn = each(n, |c, _| c * r);
-        // V toward the eye, normalised as `Camera::view_dir` + `unit_or_zero` do; a lane where
-        // that takes a rare branch (|V| under- or overflows, or is not unit after one
-        // normalisation) goes to the scalar path.
+        // V toward the eye, normalised as `Camera::view_dir` + `unit_or_zero` do; a lane whose
+        // |eye − p|² is outside `USUAL_DD` (where those could take a rare branch) goes to the
+        // scalar path.
         let has_spec = !matches!(plan.lobe, Lobe::None);
         let (v, odd) = match plan.ortho_v {
             // Lambert never reads V.
