@@ -251,9 +251,9 @@ def table(args):
                "each CPU alone, then two at once, one pinned to each; each CPU's time alone over "
                "its time beside the other, summed (the median over the repeats, their count in "
                "brackets). It is 2.00× when two threads do not slow each other; shared memory "
-               "bandwidth, shared caches and other guests on the host's cores lower it. Not a strict bound: the two runs hold two meshes and "
-               "framebuffers, a 2-thread run one. Paired / ceiling: per repeat, the paired scaling "
-               "over the ceiling, the median.")
+               "bandwidth, shared caches and other guests on the host's cores lower it. Not a "
+               "strict bound: the two runs hold two meshes and framebuffers, a 2-thread run one. "
+               "Paired / ceiling: per repeat, the paired scaling over the ceiling, the median.")
     if args.compare:
         out += ["", "Image cross-check (sphere 32×64, 1 thread; `illume compare`):", "", "```"]
         out += open(args.compare).read().rstrip("\n").splitlines() + ["```"]
