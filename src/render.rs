@@ -137,12 +137,18 @@ impl<'s> Renderer<'s> {
     /// Renders `warmup` untimed frames, then `timed` (at least 1) frames, and returns their
     /// stats sorted by frame time, fastest first.
     pub fn timed_frames(&mut self, warmup: usize, timed: usize) -> Vec<FrameStats> {
+        let mut frames = self.frames(warmup, timed);
+        frames.sort_by(|x, y| x.frame_ms.total_cmp(&y.frame_ms));
+        frames
+    }
+
+    /// [`Renderer::timed_frames`] in the order the frames were rendered: shows whether a run
+    /// sped up or slowed down as it went, which a sorted list hides.
+    pub fn frames(&mut self, warmup: usize, timed: usize) -> Vec<FrameStats> {
         for _ in 0..warmup {
             self.frame();
         }
-        let mut frames: Vec<FrameStats> = (0..timed.max(1)).map(|_| self.frame()).collect();
-        frames.sort_by(|x, y| x.frame_ms.total_cmp(&y.frame_ms));
-        frames
+        (0..timed.max(1)).map(|_| self.frame()).collect()
     }
 
     /// Renders one frame into the framebuffer.

@@ -55,6 +55,18 @@ fn renders_showcase_and_obj_with_stats() {
     ] {
         assert!(line.contains(key), "{key} missing in {line}");
     }
+    // The median and fastest frames are those of the per-frame times listed.
+    let v: serde_json::Value = serde_json::from_str(line.trim()).expect("one JSON line");
+    let mut times: Vec<f64> = v["frames_ms"]
+        .as_array()
+        .expect("frames_ms")
+        .iter()
+        .map(|t| t.as_f64().unwrap())
+        .collect();
+    assert_eq!(times.len(), 3, "one time per timed frame: {line}");
+    times.sort_by(f64::total_cmp);
+    assert_eq!(v["median_frame_ms"].as_f64(), Some(times[1]), "{line}");
+    assert_eq!(v["min_frame_ms"].as_f64(), Some(times[0]), "{line}");
     let img = image::open(&out).unwrap();
     assert_eq!((img.width(), img.height()), (96, 64));
 

@@ -127,8 +127,8 @@ struct RenderArgs {
     #[arg(long, default_value_t = 1)]
     frames: usize,
     /// Print one JSON line: median and fastest frame time, the median frame's stage
-    /// breakdown, the counters (triangles, fragments, pixels shaded) and the peak RSS before
-    /// the PNG encode.
+    /// breakdown, the counters (triangles, fragments, pixels shaded), the peak RSS before
+    /// the PNG encode, and every timed frame's time in render order (`frames_ms`).
     #[arg(long)]
     stats: bool,
 }
@@ -329,7 +329,7 @@ fn render_in_pool(a: &RenderArgs) -> Result<(), String> {
     };
     let mut r = Renderer::new(&scene, &opts).map_err(|e| e.to_string())?;
     let warmup = if a.frames > 1 || a.stats { 2 } else { 0 };
-    let frames = r.timed_frames(warmup, a.frames);
+    let frames = r.frames(warmup, a.frames);
     let peak_rss_kb = peak_rss_kb();
     let t = illume::pipeline::Instant::now();
     let rgb = r.framebuffer().to_rgb8(a.linear);
@@ -362,8 +362,15 @@ fn serde_json_line(
     width: u32,
     height: u32,
 ) -> String {
-    // Sorted by frame time: the median frame's numbers, and the fastest time.
-    let (s, fastest_ms) = (&frames[frames.len() / 2], frames[0].frame_ms);
+    // Every frame's time in render order (`frames` is), then sorted by frame time for the
+    // median frame's numbers and the fastest time.
+    let times: Vec<String> = frames
+        .iter()
+        .map(|f| format!("{:.3}", f.frame_ms))
+        .collect();
+    let mut sorted = frames.to_vec();
+    sorted.sort_by(|x, y| x.frame_ms.total_cmp(&y.frame_ms));
+    let (s, fastest_ms) = (&sorted[frames.len() / 2], sorted[0].frame_ms);
     let d = &s.draw;
     format!(
         concat!(
@@ -371,7 +378,7 @@ fn serde_json_line(
             "\"median_frame_ms\":{:.3},\"min_frame_ms\":{:.3},\"clear_ms\":{:.3},\"vertex_ms\":{:.3},\"clip_setup_ms\":{:.3},",
             "\"bin_ms\":{:.3},\"raster_shade_ms\":{:.3},\"encode_ms\":{:.3},",
             "\"triangles_in\":{},\"culled\":{},\"cluster_culled\":{},\"clipped\":{},\"fragments_shaded\":{},",
-            "\"pixels_shaded\":{},\"peak_rss_kb\":{}}}"
+            "\"pixels_shaded\":{},\"peak_rss_kb\":{},\"frames_ms\":[{}]}}"
         ),
         a.input
             .as_ref()
@@ -396,6 +403,7 @@ fn serde_json_line(
         d.clipped,
         d.fragments_shaded,
         d.pixels_shaded,
-        peak_rss_kb.map_or("null".into(), |k| k.to_string())
+        peak_rss_kb.map_or("null".into(), |k| k.to_string()),
+        times.join(",")
     )
 }
