@@ -9,11 +9,20 @@
 //! *written* bit says whether the stored colour is current, and an unwritten pixel reads as
 //! the clear colour. Only a draw that reads colour back (additive blending) fills the
 //! remaining pixels. Tiles no triangle touches are never written at all.
+//!
+//! A draw of one segment ([`super::SEGMENT`] triangles) rasterizes each tile once: it works
+//! in a per-worker copy of the tile kept in cache ([`LocalTile`]) and then streams the rows
+//! that hold a written pixel out with non-temporal stores ([`crate::simd::stream_copy`]), so
+//! the frame's colour and depth lines are written to memory without first being read from it
+//! (a frame's 16 bytes a pixel outgrow the cache). Rows without a written pixel are then not
+//! stored at all: a row's stored colour and depth are current only when one of its pixels is
+//! written, and its depth then holds 1 at the unwritten pixels.
 
 use glam::Vec3;
 
 use crate::error::{Error, Result};
 use crate::shading::{ColorLanes, LANES};
+use crate::simd;
 
 /// Tile edge in pixels.
 pub const TILE: u32 = 64;
@@ -25,6 +34,17 @@ pub const TILE_RUNS: usize = TILE_PIXELS / LANES;
 pub const MAX_DIMENSION: u32 = 16384;
 /// Largest pixel count accepted (64 Mpx: 1 GiB of colour + depth at 16 bytes a pixel).
 pub const MAX_PIXELS: u64 = 1 << 26;
+/// Cache lines of colour in a tile.
+pub(crate) const TILE_COLOR_LINES: usize = TILE_RUNS * std::mem::size_of::<ColorLanes>() / 64;
+/// Cache lines of depth in a tile.
+pub(crate) const TILE_DEPTH_LINES: usize = TILE_PIXELS * 4 / 64;
+
+/// One cache line of storage, aligned to one, the unit colour and depth are allocated in: a
+/// tile's rows (768 bytes of colour, 256 of depth) then start and end on line boundaries, so
+/// streaming them out writes whole lines.
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+#[repr(C, align(64))]
+pub(crate) struct Line([f32; 16]);
 
 /// A linear-RGB f32 colour buffer and an f32 depth buffer (clip-space z/w, 0 = near).
 #[derive(Clone, Debug)]
@@ -34,10 +54,11 @@ pub struct Framebuffer {
     tiles_x: u32,
     tiles_y: u32,
     /// Colour, tile-major: tile `t` occupies runs `[t·512, (t+1)·512)`, 8 runs a row;
-    /// pixel `i` of a tile is lane `i % 8` of run `i / 8`.
-    pub(crate) color: Vec<ColorLanes>,
-    /// Depth, tile-major: tile `t` occupies `[t·4096, (t+1)·4096)`, rows of 64 inside.
-    pub(crate) depth: Vec<f32>,
+    /// pixel `i` of a tile is lane `i % 8` of run `i / 8` ([`Framebuffer::color_runs`]).
+    pub(crate) color: Vec<Line>,
+    /// Depth, tile-major: tile `t` occupies `[t·4096, (t+1)·4096)`, rows of 64 inside
+    /// ([`Framebuffer::depths`]).
+    pub(crate) depth: Vec<Line>,
     /// What each tile's storage holds.
     pub(crate) tiles: Vec<TileState>,
     /// The colour of cleared tiles.
@@ -49,13 +70,32 @@ pub struct Framebuffer {
 pub(crate) struct TileState {
     /// The tile logically holds the clear colour and depth 1; its storage is stale.
     pub cleared: bool,
-    /// Depth is current; colour is current only at the pixels whose bit is set here
-    /// (bit `x` of row `y`), the others hold the clear colour. All ones: fully current.
+    /// Colour is current only at the pixels whose bit is set here (bit `x` of row `y`), the
+    /// others hold the clear colour; depth is current in the rows with a bit set, the others
+    /// hold 1 (see the module's note on streamed tiles). All ones: fully current.
     pub written: [u64; TILE as usize],
 }
 
 impl TileState {
     const FULL: [u64; TILE as usize] = [u64::MAX; TILE as usize];
+}
+
+/// A worker's copy of one tile, which stays in its cache while it rasterizes the tile (see
+/// the module's note on streamed tiles). Allocated once per worker, reused for every tile.
+pub(crate) struct LocalTile {
+    pub color: Box<[ColorLanes; TILE_RUNS]>,
+    pub depth: Box<[f32; TILE_PIXELS]>,
+}
+
+impl Default for LocalTile {
+    fn default() -> Self {
+        let color = vec![[[0.0; LANES]; 3]; TILE_RUNS].into_boxed_slice();
+        let depth = vec![1.0; TILE_PIXELS].into_boxed_slice();
+        LocalTile {
+            color: color.try_into().expect("a tile's runs"),
+            depth: depth.try_into().expect("a tile's pixels"),
+        }
+    }
 }
 
 /// Checks an image size against the documented limits before anything is allocated.
@@ -91,8 +131,8 @@ impl Framebuffer {
             height,
             tiles_x,
             tiles_y,
-            color: vec![[[0.0; LANES]; 3]; n / LANES],
-            depth: vec![1.0; n],
+            color: vec![Line([0.0; 16]); n * 12 / 64],
+            depth: vec![Line([1.0; 16]); n * 4 / 64],
             tiles: vec![
                 TileState {
                     cleared: false,
@@ -130,9 +170,31 @@ impl Framebuffer {
         self.clear_color = color;
     }
 
-    /// Makes a tile's storage current before a worker rasterizes into it: depth always,
-    /// colour only when `read_color` (the draw reads colour back); otherwise unwritten
-    /// pixels keep reading as the clear colour through `state.written`.
+    /// The colour runs, tile-major (see [`Framebuffer`]'s `color`).
+    pub(crate) fn color_runs(&self) -> &[ColorLanes] {
+        bytemuck::cast_slice(&self.color)
+    }
+
+    /// The depths, tile-major (see [`Framebuffer`]'s `depth`).
+    pub(crate) fn depths(&self) -> &[f32] {
+        bytemuck::cast_slice(&self.depth)
+    }
+
+    /// Tile `t`'s state, colour runs and depths.
+    #[cfg(test)]
+    fn tile_mut(&mut self, t: usize) -> (&mut TileState, &mut [ColorLanes], &mut [f32]) {
+        let color: &mut [ColorLanes] = bytemuck::cast_slice_mut(&mut self.color);
+        let depth: &mut [f32] = bytemuck::cast_slice_mut(&mut self.depth);
+        (
+            &mut self.tiles[t],
+            &mut color[t * TILE_RUNS..][..TILE_RUNS],
+            &mut depth[t * TILE_PIXELS..][..TILE_PIXELS],
+        )
+    }
+
+    /// Makes a tile's storage current before a worker rasterizes into it in place: depth
+    /// always, colour only when `read_color` (the draw reads colour back); otherwise
+    /// unwritten pixels keep reading as the clear colour through `state.written`.
     pub(crate) fn prepare_tile(
         state: &mut TileState,
         color: &mut [ColorLanes],
@@ -144,7 +206,83 @@ impl Framebuffer {
             depth.fill(1.0);
             state.cleared = false;
             state.written = [0; TILE as usize];
+        } else {
+            // Rows a streamed store left out.
+            for (row, &bits) in depth.chunks_exact_mut(TILE as usize).zip(&state.written) {
+                if bits == 0 {
+                    row.fill(1.0);
+                }
+            }
         }
+        Self::fill_unwritten(state, color, clear_color, read_color);
+    }
+
+    /// [`Framebuffer::prepare_tile`] into a worker's copy of the tile: the rows with a
+    /// written pixel are read from `color` and `depth`, the others start at depth 1.
+    pub(crate) fn load_tile(
+        state: &mut TileState,
+        color: &[ColorLanes],
+        depth: &[f32],
+        local: &mut LocalTile,
+        clear_color: Vec3,
+        read_color: bool,
+    ) {
+        if std::mem::take(&mut state.cleared) {
+            state.written = [0; TILE as usize];
+        }
+        let runs_per_row = TILE as usize / LANES;
+        let rows = (local.color.chunks_exact_mut(runs_per_row))
+            .zip(local.depth.chunks_exact_mut(TILE as usize))
+            .zip(
+                color
+                    .chunks_exact(runs_per_row)
+                    .zip(depth.chunks_exact(TILE as usize)),
+            );
+        for (((lc, ld), (c, d)), &bits) in rows.zip(&state.written) {
+            if bits == 0 {
+                ld.fill(1.0);
+            } else {
+                lc.copy_from_slice(c);
+                ld.copy_from_slice(d);
+            }
+        }
+        Self::fill_unwritten(state, &mut local.color[..], clear_color, read_color);
+    }
+
+    /// Streams the rows of a worker's copy of the tile that hold a written pixel out to
+    /// `color` and `depth` (the tile's storage, line-aligned), past the caches.
+    pub(crate) fn store_tile(
+        state: &TileState,
+        local: &LocalTile,
+        color: &mut [Line],
+        depth: &mut [Line],
+    ) {
+        let row_lines = [TILE_COLOR_LINES, TILE_DEPTH_LINES].map(|n| n / TILE as usize);
+        let rows = (local.color.chunks_exact(TILE as usize / LANES))
+            .zip(local.depth.chunks_exact(TILE as usize))
+            .zip(color.chunks_exact_mut(row_lines[0]))
+            .zip(depth.chunks_exact_mut(row_lines[1]));
+        simd::streaming(|s| {
+            for ((((lc, ld), c), d), &bits) in rows.zip(&state.written) {
+                if bits != 0 {
+                    s.copy(
+                        lc.as_flattened().as_flattened(),
+                        bytemuck::cast_slice_mut(c),
+                    );
+                    s.copy(ld, bytemuck::cast_slice_mut(d));
+                }
+            }
+        });
+    }
+
+    /// With `read_color`, stores the clear colour in the tile's unwritten pixels, which then
+    /// all count as written.
+    fn fill_unwritten(
+        state: &mut TileState,
+        color: &mut [ColorLanes],
+        clear_color: Vec3,
+        read_color: bool,
+    ) {
         if read_color && state.written != TileState::FULL {
             let runs_per_row = TILE as usize / LANES;
             for (row, bits) in color.chunks_exact_mut(runs_per_row).zip(&state.written) {
@@ -177,7 +315,7 @@ impl Framebuffer {
     pub fn pixel(&self, x: u32, y: u32) -> Vec3 {
         let o = self.offset(x, y);
         if self.color_current(o) {
-            get(&self.color[o / LANES], o % LANES)
+            get(&self.color_runs()[o / LANES], o % LANES)
         } else {
             self.clear_color
         }
@@ -186,10 +324,11 @@ impl Framebuffer {
     /// Depth of pixel (x, y).
     pub fn depth_at(&self, x: u32, y: u32) -> f32 {
         let o = self.offset(x, y);
-        if self.tiles[o / TILE_PIXELS].cleared {
+        let t = &self.tiles[o / TILE_PIXELS];
+        if t.cleared || t.written[y as usize % TILE as usize] == 0 {
             1.0
         } else {
-            self.depth[o]
+            self.depths()[o]
         }
     }
 
@@ -208,7 +347,7 @@ impl Framebuffer {
                 if t.cleared || bits == 0 {
                     f(&cleared_run[..n]);
                 } else {
-                    let stored = &self.color[start / LANES..];
+                    let stored = &self.color_runs()[start / LANES..];
                     for (x, r) in run.iter_mut().enumerate().take(n) {
                         *r = if bits >> x & 1 != 0 {
                             get(&stored[x / LANES], x % LANES)
@@ -270,18 +409,19 @@ mod tests {
     fn deferred_clear_reads_back_as_cleared() {
         let mut fb = Framebuffer::new(70, 3).unwrap();
         let c = Vec3::new(0.25, 0.5, 1.0);
-        set(&mut fb.color[0], 5, Vec3::ONE); // stale storage must not show through
-        fb.depth[5] = 0.5;
+        let (_, color, depth) = fb.tile_mut(0);
+        set(&mut color[0], 5, Vec3::ONE); // stale storage must not show through
+        depth[5] = 0.5;
         fb.clear(c);
         assert_eq!(fb.pixel(5, 0), c);
         assert_eq!(fb.depth_at(5, 0), 1.0);
         assert!(fb.to_rows().iter().all(|&p| p == c));
         // A tile a draw touched: depth filled, colour current only where written.
-        let (color, depth) = (&mut fb.color[..TILE_RUNS], &mut fb.depth[..TILE_PIXELS]);
-        Framebuffer::prepare_tile(&mut fb.tiles[0], color, depth, c, false);
+        let (tile, color, depth) = fb.tile_mut(0);
+        Framebuffer::prepare_tile(tile, color, depth, c, false);
         assert_eq!(fb.depth_at(5, 0), 1.0);
         assert_eq!(fb.pixel(5, 0), c, "stale colour of an unwritten pixel");
-        set(&mut fb.color[0], 1, Vec3::X);
+        set(&mut fb.tile_mut(0).1[0], 1, Vec3::X);
         fb.tiles[0].written[0] |= 1 << 1;
         assert_eq!(fb.pixel(1, 0), Vec3::X);
         assert_eq!(fb.pixel(0, 0), c);
@@ -298,9 +438,80 @@ mod tests {
         assert_eq!(fb.to_rgb8(false), img.to_rgb8(false));
         assert_eq!(fb.to_rgb8(true), img.to_rgb8(true));
         // A draw that reads colour back gets the clear colour stored in unwritten pixels.
-        let (color, depth) = (&mut fb.color[..TILE_RUNS], &mut fb.depth[..TILE_PIXELS]);
-        Framebuffer::prepare_tile(&mut fb.tiles[0], color, depth, c, true);
-        assert_eq!((get(&fb.color[0], 1), get(&fb.color[0], 5)), (Vec3::X, c));
+        let (tile, color, depth) = fb.tile_mut(0);
+        Framebuffer::prepare_tile(tile, color, depth, c, true);
+        let run = fb.color_runs()[0];
+        assert_eq!((get(&run, 1), get(&run, 5)), (Vec3::X, c));
         assert_eq!(fb.to_rows(), img.pixels);
+    }
+
+    #[test]
+    fn streamed_tiles_keep_written_rows_and_read_unwritten_ones_as_cleared() {
+        let mut fb = Framebuffer::new(128, 64).unwrap();
+        let (c, red, green) = (Vec3::splat(0.5), Vec3::X, Vec3::Y);
+        for t in 0..2 {
+            let (_, color, depth) = fb.tile_mut(t);
+            color.fill([[7.0; LANES]; 3]); // stale storage everywhere
+            depth.fill(0.25);
+        }
+        fb.clear(c);
+        // A first draw into tile 1 through a worker's copy: pixel (3, 2) and row 9.
+        let mut local = LocalTile::default();
+        let (tc, td) = (TILE_COLOR_LINES, TILE_DEPTH_LINES);
+        let (color, depth) = (fb.color_runs(), fb.depths());
+        let (color, depth) = (
+            &color[TILE_RUNS..][..TILE_RUNS],
+            &depth[TILE_PIXELS..][..TILE_PIXELS],
+        );
+        let mut tile = fb.tiles[1].clone();
+        Framebuffer::load_tile(&mut tile, color, depth, &mut local, c, false);
+        assert!(
+            local.depth.iter().all(|&d| d == 1.0),
+            "a cleared tile starts at depth 1"
+        );
+        set(&mut local.color[2 * 8], 3, red);
+        local.depth[2 * 64 + 3] = 0.5;
+        tile.written[2] |= 1 << 3;
+        for x in 0..64 {
+            set(&mut local.color[9 * 8 + x / LANES], x % LANES, green);
+            local.depth[9 * 64 + x] = 0.75;
+        }
+        tile.written[9] = u64::MAX;
+        let (color, depth) = (&mut fb.color[tc..2 * tc], &mut fb.depth[td..2 * td]);
+        Framebuffer::store_tile(&tile, &local, color, depth);
+        fb.tiles[1] = tile;
+        // Written pixels read back; the rest of a written row holds depth 1; rows without a
+        // written pixel were not stored (their storage still holds 0.25) and read as cleared.
+        assert_eq!((fb.pixel(64 + 3, 2), fb.depth_at(64 + 3, 2)), (red, 0.5));
+        assert_eq!((fb.pixel(64 + 4, 2), fb.depth_at(64 + 4, 2)), (c, 1.0));
+        assert_eq!(fb.depths()[TILE_PIXELS + 2 * 64 + 4], 1.0);
+        assert_eq!(
+            (fb.pixel(64 + 63, 9), fb.depth_at(64 + 63, 9)),
+            (green, 0.75)
+        );
+        assert_eq!(fb.depths()[TILE_PIXELS + 3 * 64], 0.25);
+        assert_eq!((fb.pixel(64, 3), fb.depth_at(64, 3)), (c, 1.0));
+        assert_eq!(
+            (fb.pixel(0, 0), fb.depth_at(0, 0)),
+            (c, 1.0),
+            "untouched tile"
+        );
+        // A second draw, through a copy: the written rows come back, the others at depth 1.
+        let mut again = LocalTile::default();
+        again.depth.fill(0.0);
+        let mut tile = fb.tiles[1].clone();
+        let (color, depth) = (fb.color_runs(), fb.depths());
+        let (color, depth) = (
+            &color[TILE_RUNS..][..TILE_RUNS],
+            &depth[TILE_PIXELS..][..TILE_PIXELS],
+        );
+        Framebuffer::load_tile(&mut tile, color, depth, &mut again, c, false);
+        assert_eq!(&again.depth[..], &local.depth[..]);
+        assert_eq!(get(&again.color[2 * 8], 3), red);
+        // ...or in place: the rows left out are filled with depth 1 first.
+        let (tile, color, depth) = fb.tile_mut(1);
+        Framebuffer::prepare_tile(tile, color, depth, c, false);
+        assert_eq!(&fb.depths()[TILE_PIXELS..][..TILE_PIXELS], &local.depth[..]);
+        assert_eq!(fb.pixel(64 + 3, 2), red);
     }
 }

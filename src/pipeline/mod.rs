@@ -30,6 +30,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use crate::shading::{Shader, Varyings};
 use crate::simd;
 use clip::{clip_triangle, MAX_CLIPPED};
+use framebuffer::LocalTile;
 use setup::{setup, Point, Setup, Shape, Triangle};
 use vertex::{ClipVertex, NO_SCREEN};
 
@@ -406,6 +407,14 @@ fn draw_inner<S: Shader>(
     // shared by many chunks of triangles, and computing them up front costs less.
     let whole = ranges.whole();
     let eager = whole || !S::VARYINGS_ON_DEMAND;
+    // Tiles in a cached copy, streamed out ([`raster_pass`]), when each is rasterized once
+    // (one segment) by a shader that writes colour as fragments pass the depth test, whose
+    // scattered stores to lines not in cache held the raster up: 32×64 sphere at 1080p,
+    // per-vertex, 1 thread, medians of alternated runs 6.30 → 5.26-5.51 ms (three pairs).
+    // Not for a deferred shader, whose resolve writes each tile's colour in order while it
+    // computes: per-fragment Phong went 15.4-17.8 → 16.3-17.5 ms (five pairs), the copy
+    // costing more than the stalls it spared.
+    let stream = ranges.ranges.len() == 1 && (!S::DEFERRED || S::CHEAP);
     par::keep_awake(|| {
         if whole {
             let t0 = Instant::now();
@@ -426,7 +435,7 @@ fn draw_inner<S: Shader>(
             let t1 = Instant::now();
             let front = front_pass(shader, verts, seg, skip, fb, state, front);
             let t2 = Instant::now();
-            raster_pass(shader, front, fb, state, &mut stats);
+            raster_pass(shader, front, fb, state, stream, &mut stats);
             let t3 = Instant::now();
             for ch in front {
                 stats.culled += ch.culled;
@@ -586,12 +595,16 @@ fn front_pass<'a, S: Shader>(
 }
 
 /// Every tile in parallel: rasterize its binned triangles in submission order, then shade
-/// the fragments it kept (deferred, [`raster::resolve`]).
+/// the fragments it kept (deferred, [`raster::resolve`]). With `stream` (a draw of one
+/// segment, so each tile's only pass) in a worker's cached copy of the tile, streamed out
+/// at the end ([`framebuffer`]'s note); otherwise in place, as the tile's next segment will
+/// likely find it still in this core's cache.
 fn raster_pass<S: Shader>(
     shader: &S,
     front: &[Chunk<S::Varyings, S::Face>],
     fb: &mut Framebuffer,
     state: &RasterState,
+    stream: bool,
     stats: &mut DrawStats,
 ) {
     let tiles_x = fb.tiles_x() as i32;
@@ -602,7 +615,7 @@ fn raster_pass<S: Shader>(
         &mut fb.color,
         &mut fb.depth,
         &mut fb.tiles,
-        [framebuffer::TILE_RUNS, framebuffer::TILE_PIXELS],
+        [framebuffer::TILE_COLOR_LINES, framebuffer::TILE_DEPTH_LINES],
         // Tiles with triangles binned; their home workers in diagonal stripes (a checkerboard
         // on 2 threads), so the tiles one segment touches, a band of the image, fall to every
         // worker about equally.
@@ -610,23 +623,44 @@ fn raster_pass<S: Shader>(
             let used = front.iter().any(|ch| !ch.bins.lists[i].is_empty());
             used.then_some(i % tiles_x as usize + i / tiles_x as usize)
         },
-        raster::TileScratch::default,
-        |scratch, i, color, depth, tile| {
-            Framebuffer::prepare_tile(tile, color, depth, clear_color, read_color);
-            let target = TileTarget {
-                color: color.try_into().expect("a tile's pixels"),
-                depth: depth.try_into().expect("a tile's pixels"),
-                written: &mut tile.written,
-                origin: [(i as i32 % tiles_x) * t, (i as i32 / tiles_x) * t],
+        <(raster::TileScratch<_, _>, LocalTile)>::default,
+        |(scratch, local), i, color_lines, depth_lines, tile| {
+            let origin = [(i as i32 % tiles_x) * t, (i as i32 / tiles_x) * t];
+            let target = if stream {
+                let (color, depth) = (
+                    bytemuck::cast_slice(color_lines),
+                    bytemuck::cast_slice(depth_lines),
+                );
+                Framebuffer::load_tile(tile, color, depth, local, clear_color, read_color);
+                TileTarget {
+                    color: &mut local.color,
+                    depth: &mut local.depth,
+                    written: &mut tile.written,
+                    origin,
+                }
+            } else {
+                let color = bytemuck::cast_slice_mut(color_lines);
+                let depth = bytemuck::cast_slice_mut(depth_lines);
+                Framebuffer::prepare_tile(tile, color, depth, clear_color, read_color);
+                TileTarget {
+                    color: color.try_into().expect("a tile's pixels"),
+                    depth: depth.try_into().expect("a tile's pixels"),
+                    written: &mut tile.written,
+                    origin,
+                }
             };
-            simd::dispatch(TileKernel {
+            let counts = simd::dispatch(TileKernel {
                 shader,
                 front,
                 tile: i,
                 target,
                 state,
                 scratch,
-            })
+            });
+            if stream {
+                Framebuffer::store_tile(tile, local, color_lines, depth_lines);
+            }
+            counts
         },
     );
     for &(_, (kept, shaded)) in &counts {

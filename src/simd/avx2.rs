@@ -7,8 +7,9 @@
 //! [`run`] and [`run_512`], after [`detected`] returned true (which [`detected_512`] implies);
 //! vectors are made only by the token's methods or from other vectors. So no intrinsic runs on
 //! a CPU without AVX2. The `unsafe` blocks (through [`avx!`]) rest on that argument and nothing
-//! else; the others, in [`prefetch`], [`has_prefetchw`] and [`prefetchw`], need no AVX2 token
-//! (SSE, CPUID; `prefetchw` rests on its own token, [`super::WriteAhead`]). The
+//! else; the others, in [`prefetch`], [`has_prefetchw`], [`prefetchw`], [`stream`] and
+//! [`store_fence`], need no AVX2 token (SSE, CPUID; `prefetchw` rests on its own token,
+//! [`super::WriteAhead`]). The
 //! AVX-512 clone ([`run_512`]) adds no intrinsic: it only lets the compiler use AVX-512VL
 //! encodings for the same operations, and it is entered only after [`detected_512`].
 //!
@@ -162,6 +163,34 @@ pub(super) fn prefetchw<T>(_: super::WriteAhead, p: *const T) {
             );
         }
     }
+}
+
+/// [`super::Streamer::copy`]: `dst` ← `src` with non-temporal stores (`movntps`, SSE), four
+/// lanes at a time; a plain copy when `dst` is not 16-byte aligned or its length not a
+/// multiple of four. The stores are weakly ordered: [`store_fence`] must follow before
+/// anything else may see `dst` (the [`super::Streamer`] guarantees it).
+#[inline(always)]
+pub(super) fn stream(src: &[f32], dst: &mut [f32]) {
+    assert_eq!(src.len(), dst.len(), "stream: lengths differ");
+    if !(dst.as_ptr() as usize).is_multiple_of(16) || !dst.len().is_multiple_of(4) {
+        dst.copy_from_slice(src);
+        return;
+    }
+    for (d, s) in dst.chunks_exact_mut(4).zip(src.chunks_exact(4)) {
+        // SAFETY: SSE, which every x86-64 CPU has (not the AVX2 argument). `d` is four
+        // `f32`s of `dst` (16 bytes, writable, exclusively borrowed) starting at a multiple of
+        // 16 bytes from `dst`'s 16-byte aligned start, as `movntps` requires; `s` is four
+        // readable `f32`s (unaligned load).
+        unsafe { _mm_stream_ps(d.as_mut_ptr(), _mm_loadu_ps(s.as_ptr())) };
+    }
+}
+
+/// `sfence`: orders the non-temporal stores before it with every later store, so that a
+/// thread that synchronises with a later one (rayon's job completion) sees them.
+#[inline(always)]
+pub(super) fn store_fence() {
+    // SAFETY: SSE, which every x86-64 CPU has; it changes no memory.
+    unsafe { _mm_sfence() };
 }
 
 /// Eight `f32` lanes of [`Avx2`].

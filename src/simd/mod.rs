@@ -30,6 +30,40 @@ pub fn prefetch<T>(r: &T, once: bool) {
     let _ = (r, once);
 }
 
+/// Runs `f` with a [`Streamer`], whose copies write past the caches, then orders those stores
+/// before anything that follows (also when `f` unwinds), so other threads that synchronise
+/// with this one afterwards see them as ordinary stores.
+#[inline(always)]
+pub fn streaming<R>(f: impl FnOnce(&mut Streamer) -> R) -> R {
+    f(&mut Streamer(()))
+}
+
+/// Copies with non-temporal stores (x86-64: `movntps`), for data written once and not read
+/// again soon: the destination's lines go to memory without first being read into the cache
+/// (a store to a line not in cache otherwise reads it first) and without evicting what the
+/// cache holds. Only within [`streaming`], which fences them when the `Streamer` is dropped.
+pub struct Streamer(());
+
+impl Streamer {
+    /// `dst.copy_from_slice(src)`, streamed when `dst` is 16-byte aligned and a multiple of
+    /// four values long (whole lines when it is line-aligned); a plain copy otherwise and off
+    /// x86-64. Panics when the lengths differ.
+    #[inline(always)]
+    pub fn copy(&mut self, src: &[f32], dst: &mut [f32]) {
+        #[cfg(target_arch = "x86_64")]
+        avx2::stream(src, dst);
+        #[cfg(not(target_arch = "x86_64"))]
+        dst.copy_from_slice(src);
+    }
+}
+
+impl Drop for Streamer {
+    fn drop(&mut self) {
+        #[cfg(target_arch = "x86_64")]
+        avx2::store_fence();
+    }
+}
+
 /// The write prefetch (`prefetchw`), as a token that exists only where the CPU has it
 /// ([`WriteAhead::detect`]). A store to a line that another core read last must first take
 /// the line back from that core's cache; on the two-vCPU host of the README's peer runs, a
@@ -438,6 +472,30 @@ mod tests {
         #[cfg(target_arch = "x86_64")]
         if avx2::detected_512() {
             assert_eq!(avx2::run_512(StoreLanes), want);
+        }
+    }
+
+    #[test]
+    fn streamed_copies_are_exact_at_any_alignment() {
+        // NaN payloads and signed zeros too: a copy, not an arithmetic move.
+        let src: Vec<f32> = (0..67u32)
+            .map(|i| f32::from_bits(i.wrapping_mul(0x9E37_79B9)))
+            .collect();
+        // A line-aligned buffer, written from each of the first few offsets (16-byte aligned
+        // or not) with lengths that are or are not a multiple of four.
+        #[repr(C, align(64))]
+        struct Buf([f32; 80]);
+        for offset in 0..5 {
+            for len in [0, 3, 4, 16, 63, 64] {
+                let mut buf = Buf([-1.0; 80]);
+                streaming(|s| s.copy(&src[..len], &mut buf.0[offset..offset + len]));
+                let got: Vec<u32> = buf.0.iter().map(|v| v.to_bits()).collect();
+                let mut want = vec![(-1.0f32).to_bits(); 80];
+                for (w, v) in want[offset..offset + len].iter_mut().zip(&src) {
+                    *w = v.to_bits();
+                }
+                assert_eq!(got, want, "offset {offset}, length {len}");
+            }
         }
     }
 
