@@ -623,7 +623,8 @@ fn raster_pass<S: Shader>(
             let used = front.iter().any(|ch| !ch.bins.lists[i].is_empty());
             used.then_some(i % tiles_x as usize + i / tiles_x as usize)
         },
-        <(raster::TileScratch<_, _>, LocalTile)>::default,
+        // The cached tile copy is made only by a worker that streams (64 KiB, zeroed).
+        <(raster::TileScratch<_, _>, Option<LocalTile>)>::default,
         |(scratch, local), i, color_lines, depth_lines, tile| {
             let origin = [(i as i32 % tiles_x) * t, (i as i32 / tiles_x) * t];
             let target = if stream {
@@ -631,6 +632,7 @@ fn raster_pass<S: Shader>(
                     bytemuck::cast_slice(color_lines),
                     bytemuck::cast_slice(depth_lines),
                 );
+                let local = local.get_or_insert_with(LocalTile::default);
                 Framebuffer::load_tile(tile, color, depth, local, clear_color, read_color);
                 TileTarget {
                     color: &mut local.color,
@@ -657,7 +659,7 @@ fn raster_pass<S: Shader>(
                 state,
                 scratch,
             });
-            if stream {
+            if let (true, Some(local)) = (stream, local) {
                 Framebuffer::store_tile(tile, local, color_lines, depth_lines);
             }
             counts
