@@ -56,6 +56,15 @@ pub struct FrameStats {
     pub frame_ms: f64,
 }
 
+impl FrameStats {
+    /// A copy of `frames` sorted by frame time, fastest first (the median is at `len / 2`).
+    pub fn sorted_by_time(frames: &[FrameStats]) -> Vec<FrameStats> {
+        let mut sorted = frames.to_vec();
+        sorted.sort_by(|x, y| x.frame_ms.total_cmp(&y.frame_ms));
+        sorted
+    }
+}
+
 /// A scene prepared for repeated frames: world-space meshes and a framebuffer.
 pub struct Renderer<'s> {
     scene: &'s Scene,
@@ -137,9 +146,7 @@ impl<'s> Renderer<'s> {
     /// Renders `warmup` untimed frames, then `timed` (at least 1) frames, and returns their
     /// stats sorted by frame time, fastest first.
     pub fn timed_frames(&mut self, warmup: usize, timed: usize) -> Vec<FrameStats> {
-        let mut frames = self.frames(warmup, timed);
-        frames.sort_by(|x, y| x.frame_ms.total_cmp(&y.frame_ms));
-        frames
+        FrameStats::sorted_by_time(&self.frames(warmup, timed))
     }
 
     /// [`Renderer::timed_frames`] in the order the frames were rendered: shows whether a run

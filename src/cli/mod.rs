@@ -368,8 +368,7 @@ fn serde_json_line(
         .iter()
         .map(|f| format!("{:.3}", f.frame_ms))
         .collect();
-    let mut sorted = frames.to_vec();
-    sorted.sort_by(|x, y| x.frame_ms.total_cmp(&y.frame_ms));
+    let sorted = illume::FrameStats::sorted_by_time(frames);
     let (s, fastest_ms) = (&sorted[frames.len() / 2], sorted[0].frame_ms);
     let d = &s.draw;
     format!(

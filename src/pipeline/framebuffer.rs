@@ -125,20 +125,20 @@ impl Framebuffer {
         check_size(width, height)?;
         let tiles_x = width.div_ceil(TILE);
         let tiles_y = height.div_ceil(TILE);
-        let n = (tiles_x * tiles_y) as usize * TILE_PIXELS;
+        let tile_count = (tiles_x * tiles_y) as usize;
         Ok(Framebuffer {
             width,
             height,
             tiles_x,
             tiles_y,
-            color: vec![Line([0.0; 16]); n * 12 / 64],
-            depth: vec![Line([1.0; 16]); n * 4 / 64],
+            color: vec![Line([0.0; 16]); tile_count * TILE_COLOR_LINES],
+            depth: vec![Line([1.0; 16]); tile_count * TILE_DEPTH_LINES],
             tiles: vec![
                 TileState {
                     cleared: false,
                     written: TileState::FULL,
                 };
-                (tiles_x * tiles_y) as usize
+                tile_count
             ],
             clear_color: Vec3::ZERO,
         })
