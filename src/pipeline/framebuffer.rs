@@ -10,9 +10,9 @@
 //! the clear colour. Only a draw that reads colour back (additive blending) fills the
 //! remaining pixels. Tiles no triangle touches are never written at all.
 //!
-//! A draw of one segment (64 Ki triangles) rasterizes each tile once: it works in a
-//! per-worker copy of the tile kept in cache (`LocalTile`) and then streams the rows that
-//! hold a written pixel out with non-temporal stores ([`crate::simd::Streamer`]), so
+//! A draw of one segment (the pipeline's `SEGMENT` triangles) rasterizes each tile once: it
+//! works in a per-worker copy of the tile kept in cache (`LocalTile`) and then streams the
+//! rows that hold a written pixel out with non-temporal stores ([`crate::simd::Streamer`]), so
 //! the frame's colour and depth lines are written to memory without first being read from it
 //! (a frame's 16 bytes a pixel outgrow the cache). Rows without a written pixel are then not
 //! stored at all: a row's stored colour and depth are current only when one of its pixels is

@@ -659,7 +659,8 @@ fn raster_pass<S: Shader>(
                 state,
                 scratch,
             });
-            if let (true, Some(local)) = (stream, local) {
+            // `local` is made only when streaming (above).
+            if let Some(local) = local {
                 Framebuffer::store_tile(tile, local, color_lines, depth_lines);
             }
             counts
