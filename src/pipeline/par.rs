@@ -92,13 +92,19 @@ where
     for (j, h) in homes.iter().enumerate() {
         lists[h % threads].push(j);
     }
-    // Every worker runs one copy (`broadcast`): its own list first, then the others'. Each
-    // item is taken exactly once (the cursors), its borrow behind a lock never contended.
+    // One copy of `share` per worker: its own list first, then the others'. Each item is
+    // taken exactly once (the cursors), its borrow behind a lock never contended. The copies
+    // for the other workers are spawned jobs, not a `broadcast`: a broadcast waits until every
+    // worker has run its copy, so a phase waited for a sleeping worker to wake (on 2 threads
+    // the 32×64 sphere's per-vertex vertex stage took 0.13 ms a frame against 0.02 on one).
+    // A spawned copy no one has stolen when the caller's is done is run by the caller itself
+    // and finds nothing left: a worker takes part from when it is awake, and no phase waits
+    // for it otherwise.
     let items: Vec<Mutex<Option<W>>> = work.into_iter().map(|w| Mutex::new(Some(w))).collect();
     let cursors: Vec<AtomicUsize> = (0..threads).map(|_| AtomicUsize::new(0)).collect();
     let results = Mutex::new(Vec::with_capacity(items.len()));
-    rayon::broadcast(|ctx| {
-        let me = ctx.index();
+    let share = || {
+        let me = rayon::current_thread_index().unwrap_or(0);
         let mut state = None;
         let mut done = Vec::new();
         for k in 0..threads {
@@ -116,6 +122,12 @@ where
             .lock()
             .unwrap_or_else(std::sync::PoisonError::into_inner)
             .extend(done);
+    };
+    rayon::scope(|s| {
+        for _ in 1..threads {
+            s.spawn(|_| share());
+        }
+        share();
     });
     let mut r = results
         .into_inner()
