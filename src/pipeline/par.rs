@@ -297,6 +297,38 @@ mod chunk_tests {
             .unwrap()
     }
 
+    /// A phase ends without the other worker taking part: with that worker held in a job of
+    /// its own, `for_each_mut_local` on 2 threads still visits every item and returns (the
+    /// caller runs the copy meant for the other worker). A `broadcast`, which waits for every
+    /// worker's copy, hangs here until the worker is free, and it is freed only after.
+    #[test]
+    fn a_phase_does_not_wait_for_a_busy_worker() {
+        let pool = pool(2);
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            let visited = pool.install(|| {
+                let (started_tx, started_rx) = std::sync::mpsc::channel::<()>();
+                let (release_tx, release_rx) = std::sync::mpsc::channel::<()>();
+                // Holds whichever worker takes it: the other one, as this one waits below.
+                rayon::spawn(move || {
+                    started_tx.send(()).unwrap();
+                    let _ = release_rx.recv();
+                });
+                let held = started_rx.recv_timeout(std::time::Duration::from_secs(30));
+                assert!(held.is_ok(), "the other worker never took the holding job");
+                let mut items = vec![0u32; 64];
+                for_each_mut_local(&mut items, |_, x| *x += 1);
+                release_tx.send(()).unwrap();
+                items
+            });
+            tx.send(visited).unwrap();
+        });
+        let visited = rx
+            .recv_timeout(std::time::Duration::from_secs(60))
+            .expect("the phase waited for the held worker");
+        assert!(visited.iter().all(|&x| x == 1), "{visited:?}");
+    }
+
     /// Every item is visited exactly once, with its own index, on 1, 2 and 3 threads and for
     /// fewer items than threads.
     #[test]
