@@ -587,8 +587,7 @@ fn front_pass<'a, S: Shader>(
     let threads = par::threads();
     let pieces = if threads > 1 { PIECES_MANY } else { PIECES_ONE };
     let starts = chunk_starts(indices.len(), threads, pieces, skip);
-    let start = |c: usize| starts[c];
-    let chunks = threads * pieces.len();
+    let chunks = starts.len() - 1;
     if front.len() < chunks {
         front.resize_with(chunks, Chunk::default);
     }
@@ -608,7 +607,7 @@ fn front_pass<'a, S: Shader>(
         .then(simd::WriteAhead::detect)
         .flatten();
     par::for_each_mut_local(&mut front[..chunks], |c, ch| {
-        let range = start(c)..start(c + 1);
+        let range = starts[c]..starts[c + 1];
         ch.bins.reset(tiles);
         ch.bins.ahead = ahead;
         front_end(
