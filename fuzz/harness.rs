@@ -123,6 +123,7 @@ pub fn triangles(data: &[u8], force_count: bool) {
         } else {
             Blend::Replace
         },
+        keep_depth: flags & 0x40 == 0,
     };
     let mut fb = Framebuffer::new(w, h).unwrap();
     let shader = Probe { clip: &clip, count };

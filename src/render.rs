@@ -30,6 +30,11 @@ pub struct RenderOptions {
     pub reflection: Option<ModelKind>,
     /// Error budget of the `auto` frequency, per channel on clamped linear values.
     pub max_error: f32,
+    /// Keep each frame's depth buffer (default). Off when only the colour is looked at (the
+    /// CLI, the browser demo): the frame's last draw may then leave depth out of the
+    /// framebuffer ([`RasterState::keep_depth`]), and [`Framebuffer::depth_at`] reads NaN
+    /// where it drew; [`Renderer::coverage`] is unaffected.
+    pub keep_depth: bool,
 }
 
 impl Default for RenderOptions {
@@ -40,6 +45,7 @@ impl Default for RenderOptions {
             shading: None,
             reflection: None,
             max_error: crate::shading::DEFAULT_BUDGET,
+            keep_depth: true,
         }
     }
 }
@@ -80,6 +86,7 @@ pub struct Renderer<'s> {
     cones: Vec<ClusterCones>,
     view_proj: Mat4,
     max_error: f32,
+    keep_depth: bool,
 }
 
 impl<'s> Renderer<'s> {
@@ -133,6 +140,7 @@ impl<'s> Renderer<'s> {
             buffers: DrawBuffers::new(),
             view_proj,
             max_error: opts.max_error,
+            keep_depth: opts.keep_depth,
         })
     }
 
@@ -163,23 +171,27 @@ impl<'s> Renderer<'s> {
         let t0 = Instant::now();
         self.fb.clear(self.scene.background);
         let t1 = Instant::now();
-        let state = RasterState {
-            cull: self.scene.cull,
-            ..Default::default()
-        };
+        let last = self.world.len().saturating_sub(1);
         let mut stats = FrameStats {
             clear_ms: (t1 - t0).as_secs_f64() * 1e3,
             ..Default::default()
         };
         let viewer = self.scene.camera.viewer();
-        for ((((material, mesh), &freq), ranges), cones) in self
+        for (i, ((((material, mesh), &freq), ranges), cones)) in self
             .materials
             .iter()
             .zip(&self.world)
             .zip(&self.frequencies)
             .zip(&self.ranges)
             .zip(&self.cones)
+            .enumerate()
         {
+            // Only the frame's last draw may drop its depth: the others' is tested against.
+            let state = RasterState {
+                cull: self.scene.cull,
+                keep_depth: self.keep_depth || i < last,
+                ..Default::default()
+            };
             let inputs = SurfaceInputs::new(mesh, material, self.scene, self.view_proj);
             let s = match freq {
                 Frequency::Flat => draw_culled(
@@ -263,13 +275,13 @@ impl<'s> Renderer<'s> {
         }
     }
 
-    /// Which pixels some triangle covered in the last frame (depth below the far plane),
+    /// Which pixels some triangle covered in the last frame (a fragment was written there),
     /// row-major.
     pub fn coverage(&self) -> Vec<bool> {
         let fb = &self.fb;
         (0..fb.height())
             .flat_map(|y| (0..fb.width()).map(move |x| (x, y)))
-            .map(|(x, y)| fb.depth_at(x, y) < 1.0)
+            .map(|(x, y)| fb.written(x, y))
             .collect()
     }
 

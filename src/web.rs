@@ -452,6 +452,8 @@ impl WebRenderer {
             width: self.width,
             height: self.height,
             shading: Some(freq),
+            // The page shows colour only.
+            keep_depth: false,
             ..RenderOptions::default()
         };
         let t0 = Instant::now();

@@ -57,6 +57,7 @@ const DEPTH: RasterState = RasterState {
     depth_test: true,
     depth_write: true,
     blend: Blend::Replace,
+    keep_depth: true,
 };
 
 /// A point on the 1/256 sub-pixel grid, or (to provoke ties with pixel centres and edges) on

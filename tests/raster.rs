@@ -429,6 +429,64 @@ fn pixels_are_bit_identical_for_any_thread_count() {
     }
 }
 
+/// `keep_depth: false` (the CLI's setting) changes no pixel and no coverage: the showcase's
+/// three objects are one-segment draws, so they stream their tiles, and only the last one
+/// (the floor) leaves its depth out — the sphere and cube are still tested against. Frames
+/// after the first, whose tiles start from a discarded depth, match too, on 1 and 2 threads.
+#[test]
+fn discarding_the_last_draws_depth_changes_no_pixel() {
+    let scene = illume::Scene::showcase();
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        for f in illume::Frequency::ALL {
+            let frame = |keep_depth: bool| {
+                let o = illume::RenderOptions {
+                    width: 333,
+                    height: 177,
+                    shading: Some(f),
+                    keep_depth,
+                    ..Default::default()
+                };
+                pool.install(|| {
+                    let mut r = illume::Renderer::new(&scene, &o).unwrap();
+                    let mut out = Vec::new();
+                    for _ in 0..2 {
+                        r.frame();
+                        let bits: Vec<u32> = (r.image().pixels.iter())
+                            .flat_map(|p| p.to_array().map(f32::to_bits))
+                            .collect();
+                        out.push((bits, r.coverage()));
+                    }
+                    let fb = r.framebuffer();
+                    let nan = (0..fb.height())
+                        .flat_map(|y| (0..fb.width()).map(move |x| (x, y)))
+                        .filter(|&(x, y)| fb.depth_at(x, y).is_nan())
+                        .count();
+                    (out, nan)
+                })
+            };
+            let ((kept, no_nan), (dropped, nan)) = (frame(true), frame(false));
+            assert!(
+                kept[0] == dropped[0] && kept[1] == dropped[1],
+                "{f:?}, {threads} t"
+            );
+            assert_eq!(kept[0], kept[1]);
+            assert!(kept[0].1.iter().any(|&c| c), "something is drawn");
+            assert_eq!(no_nan, 0);
+            // Per-vertex and flat stream their tiles, so the floor's rows lose their depth;
+            // per-fragment (deferred) rasterizes in place and keeps it.
+            if f == illume::Frequency::Phong {
+                assert_eq!(nan, 0);
+            } else {
+                assert!(nan > 0, "{f:?}: the floor's depth was dropped");
+            }
+        }
+    }
+}
+
 #[test]
 fn interpolation_is_exact_on_the_varyings_trait() {
     let a = [1.0f32, 2.0];

@@ -98,6 +98,7 @@ fn fuzz_triangles_degenerate_w_is_dropped_not_overflowed() {
                 depth_test: false,
                 depth_write: false,
                 blend: Blend::Add,
+                keep_depth: true,
             },
         );
         assert_eq!(st.triangles_in, 1);

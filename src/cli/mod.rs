@@ -326,6 +326,8 @@ fn render_in_pool(a: &RenderArgs) -> Result<(), String> {
         shading: a.shading,
         reflection: a.reflection,
         max_error: a.max_error / 255.0,
+        // Only the colour is written out.
+        keep_depth: false,
     };
     let mut r = Renderer::new(&scene, &opts).map_err(|e| e.to_string())?;
     let warmup = if a.frames > 1 || a.stats { 2 } else { 0 };

@@ -17,6 +17,14 @@
 //! (a frame's 16 bytes a pixel outgrow the cache). Rows without a written pixel are then not
 //! stored at all: a row's stored colour and depth are current only when one of its pixels is
 //! written, and its depth then holds 1 at the unwritten pixels.
+//!
+//! A draw whose depth nothing reads afterwards ([`RasterState::keep_depth`] off, the last draw
+//! of a frame that is only looked at) streams colour only, a quarter fewer bytes — as a tiler
+//! GPU discards its depth at the end of a render pass. Its tiles are then marked
+//! `depth_lost`: their depth reads as NaN, and a draw into one before the next clear sees the
+//! far plane there.
+//!
+//! [`RasterState::keep_depth`]: super::RasterState::keep_depth
 
 use glam::Vec3;
 
@@ -74,6 +82,9 @@ pub(crate) struct TileState {
     /// others hold the clear colour; depth is current in the rows with a bit set, the others
     /// hold 1 (see the module's note on streamed tiles). All ones: fully current.
     pub written: [u64; TILE as usize],
+    /// A streamed draw left depth out of the tile's storage (`keep_depth` off): the written
+    /// rows' depth is unknown until the next clear.
+    pub depth_lost: bool,
 }
 
 impl TileState {
@@ -137,6 +148,7 @@ impl Framebuffer {
                 TileState {
                     cleared: false,
                     written: TileState::FULL,
+                    depth_lost: false,
                 };
                 tile_count
             ],
@@ -166,6 +178,7 @@ impl Framebuffer {
     pub fn clear(&mut self, color: Vec3) {
         for t in &mut self.tiles {
             t.cleared = true;
+            t.depth_lost = false;
         }
         self.clear_color = color;
     }
@@ -202,10 +215,12 @@ impl Framebuffer {
         clear_color: Vec3,
         read_color: bool,
     ) {
-        if state.cleared {
+        if state.cleared || state.depth_lost {
             depth.fill(1.0);
-            state.cleared = false;
-            state.written = [0; TILE as usize];
+            if std::mem::take(&mut state.cleared) {
+                state.written = [0; TILE as usize];
+            }
+            state.depth_lost = false;
         } else {
             // Rows a streamed store left out.
             for (row, &bits) in depth.chunks_exact_mut(TILE as usize).zip(&state.written) {
@@ -218,7 +233,8 @@ impl Framebuffer {
     }
 
     /// [`Framebuffer::prepare_tile`] into a worker's copy of the tile: the rows with a
-    /// written pixel are read from `color` and `depth`, the others start at depth 1.
+    /// written pixel are read from `color` and `depth` (depth only if it was kept), the
+    /// others start at depth 1.
     pub(crate) fn load_tile(
         state: &mut TileState,
         color: &[ColorLanes],
@@ -230,6 +246,7 @@ impl Framebuffer {
         if std::mem::take(&mut state.cleared) {
             state.written = [0; TILE as usize];
         }
+        let depth_lost = std::mem::take(&mut state.depth_lost);
         let runs_per_row = TILE as usize / LANES;
         let rows = (local.color.chunks_exact_mut(runs_per_row))
             .zip(local.depth.chunks_exact_mut(TILE as usize))
@@ -239,10 +256,12 @@ impl Framebuffer {
                     .zip(depth.chunks_exact(TILE as usize)),
             );
         for (((lc, ld), (c, d)), &bits) in rows.zip(&state.written) {
-            if bits == 0 {
+            if bits != 0 {
+                lc.copy_from_slice(c);
+            }
+            if bits == 0 || depth_lost {
                 ld.fill(1.0);
             } else {
-                lc.copy_from_slice(c);
                 ld.copy_from_slice(d);
             }
         }
@@ -250,13 +269,16 @@ impl Framebuffer {
     }
 
     /// Streams the rows of a worker's copy of the tile that hold a written pixel out to
-    /// `color` and `depth` (the tile's storage, line-aligned), past the caches.
+    /// `color` and `depth` (the tile's storage, line-aligned), past the caches; depth only
+    /// with `keep_depth` (else the tile is marked `depth_lost`).
     pub(crate) fn store_tile(
-        state: &TileState,
+        state: &mut TileState,
         local: &LocalTile,
         color: &mut [Line],
         depth: &mut [Line],
+        keep_depth: bool,
     ) {
+        state.depth_lost = !keep_depth;
         let row_lines = [TILE_COLOR_LINES, TILE_DEPTH_LINES].map(|n| n / TILE as usize);
         let rows = (local.color.chunks_exact(TILE as usize / LANES))
             .zip(local.depth.chunks_exact(TILE as usize))
@@ -269,7 +291,9 @@ impl Framebuffer {
                         lc.as_flattened().as_flattened(),
                         bytemuck::cast_slice_mut(c),
                     );
-                    s.copy(ld, bytemuck::cast_slice_mut(d));
+                    if keep_depth {
+                        s.copy(ld, bytemuck::cast_slice_mut(d));
+                    }
                 }
             }
         });
@@ -311,6 +335,13 @@ impl Framebuffer {
         !t.cleared && t.written[p / TILE as usize] >> (p % TILE as usize) & 1 != 0
     }
 
+    /// Whether pixel (x, y)'s colour was stored since the last clear: by a fragment, or (in a
+    /// tile a blending draw touched) as the clear colour. Under `Blend::Replace`, whether a
+    /// fragment was written there.
+    pub(crate) fn written(&self, x: u32, y: u32) -> bool {
+        self.color_current(self.offset(x, y))
+    }
+
     /// Colour of pixel (x, y), row 0 at the top.
     pub fn pixel(&self, x: u32, y: u32) -> Vec3 {
         let o = self.offset(x, y);
@@ -321,12 +352,15 @@ impl Framebuffer {
         }
     }
 
-    /// Depth of pixel (x, y).
+    /// Depth of pixel (x, y): NaN where a draw that did not keep its depth
+    /// ([`RasterState::keep_depth`](super::RasterState::keep_depth)) wrote the row.
     pub fn depth_at(&self, x: u32, y: u32) -> f32 {
         let o = self.offset(x, y);
         let t = &self.tiles[o / TILE_PIXELS];
         if t.cleared || t.written[y as usize % TILE as usize] == 0 {
             1.0
+        } else if t.depth_lost {
+            f32::NAN
         } else {
             self.depths()[o]
         }
@@ -478,7 +512,7 @@ mod tests {
         }
         tile.written[9] = u64::MAX;
         let (color, depth) = (&mut fb.color[tc..2 * tc], &mut fb.depth[td..2 * td]);
-        Framebuffer::store_tile(&tile, &local, color, depth);
+        Framebuffer::store_tile(&mut tile, &local, color, depth, true);
         fb.tiles[1] = tile;
         // Written pixels read back; the rest of a written row holds depth 1; rows without a
         // written pixel were not stored (their storage still holds 0.25) and read as cleared.
@@ -513,5 +547,62 @@ mod tests {
         Framebuffer::prepare_tile(tile, color, depth, c, false);
         assert_eq!(&fb.depths()[TILE_PIXELS..][..TILE_PIXELS], &local.depth[..]);
         assert_eq!(fb.pixel(64 + 3, 2), red);
+    }
+
+    #[test]
+    fn a_streamed_tile_without_its_depth_reads_nan_there_and_far_to_the_next_draw() {
+        let mut fb = Framebuffer::new(64, 64).unwrap();
+        let (c, red) = (Vec3::splat(0.5), Vec3::X);
+        fb.depth.fill(Line([0.25; 16])); // stale storage
+        fb.clear(c);
+        let mut local = LocalTile::default();
+        let mut tile = fb.tiles[0].clone();
+        Framebuffer::load_tile(
+            &mut tile,
+            fb.color_runs(),
+            fb.depths(),
+            &mut local,
+            c,
+            false,
+        );
+        set(&mut local.color[2 * 8], 3, red);
+        local.depth[2 * 64 + 3] = 0.5;
+        tile.written[2] |= 1 << 3;
+        Framebuffer::store_tile(&mut tile, &local, &mut fb.color, &mut fb.depth, false);
+        fb.tiles[0] = tile;
+        // Colour as with depth kept; depth storage untouched, read as NaN in the written row
+        // and as 1 in the others.
+        assert_eq!((fb.pixel(3, 2), fb.pixel(4, 2)), (red, c));
+        assert!(fb.depths().iter().all(|&d| d == 0.25));
+        assert!(fb.depth_at(3, 2).is_nan() && fb.depth_at(4, 2).is_nan());
+        assert_eq!(fb.depth_at(3, 3), 1.0);
+        assert!(fb.written(3, 2) && !fb.written(4, 2));
+        // A draw before the next clear, through a copy: the colour comes back, depth is far.
+        let mut again = LocalTile::default();
+        again.depth.fill(0.0);
+        let mut tile = fb.tiles[0].clone();
+        Framebuffer::load_tile(
+            &mut tile,
+            fb.color_runs(),
+            fb.depths(),
+            &mut again,
+            c,
+            false,
+        );
+        assert!(!tile.depth_lost);
+        assert!(again.depth.iter().all(|&d| d == 1.0));
+        assert_eq!(get(&again.color[2 * 8], 3), red);
+        // ...or in place: depth filled with 1, written pixels kept.
+        let (tile, color, depth) = fb.tile_mut(0);
+        tile.depth_lost = true;
+        Framebuffer::prepare_tile(tile, color, depth, c, false);
+        assert!(fb.depths().iter().all(|&d| d == 1.0));
+        assert_eq!(fb.pixel(3, 2), red);
+        assert_eq!(fb.depth_at(3, 2), 1.0);
+        // A clear ends it.
+        fb.tiles[0].depth_lost = true;
+        fb.clear(c);
+        assert!(!fb.tiles[0].depth_lost);
+        assert_eq!(fb.depth_at(3, 2), 1.0);
     }
 }

@@ -690,7 +690,7 @@ fn raster_pass<S: Shader>(
             });
             // `local` is made only when streaming (above).
             if let Some(local) = local {
-                Framebuffer::store_tile(tile, local, color_lines, depth_lines);
+                Framebuffer::store_tile(tile, local, color_lines, depth_lines, state.keep_depth);
             }
             counts
         },

@@ -39,6 +39,11 @@ pub struct RasterState {
     pub depth_write: bool,
     /// Colour combination.
     pub blend: Blend,
+    /// Keep the draw's depth in the framebuffer (default). Off, the draw promises that
+    /// nothing reads its depth afterwards (no depth test before the next clear, no
+    /// [`Framebuffer::depth_at`](super::Framebuffer::depth_at)), and a draw that streams its
+    /// tiles then stores colour only: 12 of a pixel's 16 bytes (see [`super::framebuffer`]).
+    pub keep_depth: bool,
 }
 
 impl Default for RasterState {
@@ -48,6 +53,7 @@ impl Default for RasterState {
             depth_test: true,
             depth_write: true,
             blend: Blend::Replace,
+            keep_depth: true,
         }
     }
 }
@@ -313,6 +319,7 @@ fn any_block<S: Shader, A: Isa, const FULL: bool>(
         depth_test: true,
         depth_write: true,
         blend: Blend::Replace,
+        keep_depth: true,
     };
     // Not a closure: it would not inherit the instruction-set clone's target features.
     if state.depth_test && state.depth_write && state.blend == Blend::Replace {

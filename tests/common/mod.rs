@@ -29,6 +29,7 @@ pub const COUNT: RasterState = RasterState {
     depth_test: false,
     depth_write: false,
     blend: Blend::Add,
+    keep_depth: true,
 };
 
 /// Pixel coordinates (y down) → clip space with w = 1 for a `w × h` image. With power-of-two
