@@ -430,8 +430,8 @@ fn pixels_are_bit_identical_for_any_thread_count() {
 }
 
 /// `keep_depth: false` (the CLI's setting) changes no pixel and no coverage: the showcase's
-/// three objects are one-segment draws, so they stream their tiles, and only the last one
-/// (the floor) leaves its depth out — the sphere and cube are still tested against. Frames
+/// three objects are one-segment draws, and only the last one (the floor) leaves its depth
+/// out of the framebuffer — the sphere's and cube's are still tested against. Frames
 /// after the first, whose tiles start from a discarded depth, match too, on 1 and 2 threads.
 #[test]
 fn discarding_the_last_draws_depth_changes_no_pixel() {
@@ -476,13 +476,9 @@ fn discarding_the_last_draws_depth_changes_no_pixel() {
             assert_eq!(kept[0], kept[1]);
             assert!(kept[0].1.iter().any(|&c| c), "something is drawn");
             assert_eq!(no_nan, 0);
-            // Per-vertex and flat stream their tiles, so the floor's rows lose their depth;
-            // per-fragment (deferred) rasterizes in place and keeps it.
-            if f == illume::Frequency::Phong {
-                assert_eq!(nan, 0);
-            } else {
-                assert!(nan > 0, "{f:?}: the floor's depth was dropped");
-            }
+            // Per-vertex and flat stream their tiles, per-fragment (deferred) colours in place
+            // with the depth in a cached copy: either way the floor's rows lose their depth.
+            assert!(nan > 0, "{f:?}: the floor's depth was dropped");
         }
     }
 }

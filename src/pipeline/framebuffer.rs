@@ -232,6 +232,34 @@ impl Framebuffer {
         Self::fill_unwritten(state, color, clear_color, read_color);
     }
 
+    /// [`Framebuffer::prepare_tile`] with the depth in a worker's copy (`local`, from the
+    /// rows of `depth` that hold a written pixel, 1 elsewhere) that is never stored: the
+    /// tile's depth is then lost (`depth_lost`), its colour is rasterized in place.
+    pub(crate) fn prepare_tile_local_depth(
+        state: &mut TileState,
+        color: &mut [ColorLanes],
+        depth: &[f32],
+        local: &mut [f32; TILE_PIXELS],
+        clear_color: Vec3,
+        read_color: bool,
+    ) {
+        if std::mem::take(&mut state.cleared) {
+            state.written = [0; TILE as usize];
+        }
+        let lost = std::mem::replace(&mut state.depth_lost, true);
+        let rows = local
+            .chunks_exact_mut(TILE as usize)
+            .zip(depth.chunks_exact(TILE as usize));
+        for ((ld, d), &bits) in rows.zip(&state.written) {
+            if bits == 0 || lost {
+                ld.fill(1.0);
+            } else {
+                ld.copy_from_slice(d);
+            }
+        }
+        Self::fill_unwritten(state, color, clear_color, read_color);
+    }
+
     /// [`Framebuffer::prepare_tile`] into a worker's copy of the tile: the rows with a
     /// written pixel are read from `color` and `depth` (depth only if it was kept), the
     /// others start at depth 1.

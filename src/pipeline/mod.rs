@@ -414,7 +414,12 @@ fn draw_inner<S: Shader>(
     // Not for a deferred shader, whose resolve writes each tile's colour in order while it
     // computes: per-fragment Phong went 15.4-17.8 → 16.3-17.5 ms (five pairs), the copy
     // costing more than the stalls it spared.
-    let stream = ranges.ranges.len() == 1 && (!S::DEFERRED || S::CHEAP);
+    let one = ranges.ranges.len() == 1;
+    let stream = one && (!S::DEFERRED || S::CHEAP);
+    // A one-segment draw whose depth is dropped ([`RasterState::keep_depth`]) and that
+    // colours in place keeps its depth in the worker's cached copy only: 32×64 sphere
+    // per-fragment, 1 thread, four alternated pairs, 8.14-8.28 → 7.82-8.08 ms.
+    let local_depth = one && !stream && !state.keep_depth;
     par::keep_awake(|| {
         if whole {
             let t0 = Instant::now();
@@ -435,7 +440,12 @@ fn draw_inner<S: Shader>(
             let t1 = Instant::now();
             let front = front_pass(shader, verts, seg, skip, fb, state, front);
             let t2 = Instant::now();
-            raster_pass(shader, front, fb, state, stream, &mut stats);
+            let mode = match (stream, local_depth) {
+                (true, _) => TileMode::Streamed,
+                (false, true) => TileMode::LocalDepth,
+                (false, false) => TileMode::InPlace,
+            };
+            raster_pass(shader, front, fb, state, mode, &mut stats);
             let t3 = Instant::now();
             for ch in front {
                 stats.culled += ch.culled;
@@ -624,16 +634,17 @@ fn front_pass<'a, S: Shader>(
 }
 
 /// Every tile in parallel: rasterize its binned triangles in submission order, then shade
-/// the fragments it kept (deferred, [`raster::resolve`]). With `stream` (a draw of one
-/// segment, so each tile's only pass) in a worker's cached copy of the tile, streamed out
-/// at the end ([`framebuffer`]'s note); otherwise in place, as the tile's next segment will
-/// likely find it still in this core's cache.
+/// the fragments it kept (deferred, [`raster::resolve`]). [`TileMode::Streamed`] (a draw of
+/// one segment, so each tile's only pass): in a worker's cached copy of the tile, streamed
+/// out at the end ([`framebuffer`]'s note); [`TileMode::LocalDepth`]: colour in place, depth
+/// in the copy, dropped; otherwise in place, as the tile's next segment will likely find it
+/// still in this core's cache.
 fn raster_pass<S: Shader>(
     shader: &S,
     front: &[Chunk<S::Varyings, S::Face>],
     fb: &mut Framebuffer,
     state: &RasterState,
-    stream: bool,
+    mode: TileMode,
     stats: &mut DrawStats,
 ) {
     let tiles_x = fb.tiles_x() as i32;
@@ -652,11 +663,30 @@ fn raster_pass<S: Shader>(
             let used = front.iter().any(|ch| !ch.bins.lists[i].is_empty());
             used.then_some(i % tiles_x as usize + i / tiles_x as usize)
         },
-        // The cached tile copy is made only by a worker that streams (64 KiB, zeroed).
+        // The cached tile copy is made only by a worker that streams or keeps its depth
+        // locally (64 KiB, zeroed).
         <(raster::TileScratch<_, _>, Option<LocalTile>)>::default,
         |(scratch, local), i, color_lines, depth_lines, tile| {
             let origin = [(i as i32 % tiles_x) * t, (i as i32 / tiles_x) * t];
-            let target = if stream {
+            let target = if mode == TileMode::LocalDepth {
+                let color = bytemuck::cast_slice_mut(color_lines);
+                let local = local.get_or_insert_with(LocalTile::default);
+                let depth = bytemuck::cast_slice(depth_lines);
+                Framebuffer::prepare_tile_local_depth(
+                    tile,
+                    color,
+                    depth,
+                    &mut local.depth,
+                    clear_color,
+                    read_color,
+                );
+                TileTarget {
+                    color: color.try_into().expect("a tile's pixels"),
+                    depth: &mut local.depth,
+                    written: &mut tile.written,
+                    origin,
+                }
+            } else if mode == TileMode::Streamed {
                 let (color, depth) = (
                     bytemuck::cast_slice(color_lines),
                     bytemuck::cast_slice(depth_lines),
@@ -688,8 +718,8 @@ fn raster_pass<S: Shader>(
                 state,
                 scratch,
             });
-            // `local` is made only when streaming (above).
-            if let Some(local) = local {
+            if mode == TileMode::Streamed {
+                let local = local.as_ref().expect("made above when streaming");
                 Framebuffer::store_tile(tile, local, color_lines, depth_lines, state.keep_depth);
             }
             counts
@@ -699,6 +729,17 @@ fn raster_pass<S: Shader>(
         stats.fragments_shaded += kept;
         stats.pixels_shaded += shaded;
     }
+}
+
+/// Where [`raster_pass`] rasterizes a tile.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum TileMode {
+    /// In the framebuffer's storage.
+    InPlace,
+    /// In a worker's cached copy, streamed out after.
+    Streamed,
+    /// Colour in place, depth in a worker's cached copy that is dropped after.
+    LocalDepth,
 }
 
 /// One tile's raster and resolve, compiled per instruction set ([`simd::dispatch`]).
