@@ -20,7 +20,8 @@
 //!
 //! A draw whose depth nothing reads afterwards ([`RasterState::keep_depth`] off, the last draw
 //! of a frame that is only looked at) streams colour only, a quarter fewer bytes — as a tiler
-//! GPU discards its depth at the end of a render pass. Its tiles are then marked
+//! GPU discards its depth at the end of a render pass; one of one segment that colours in place
+//! (per-fragment) keeps its depth in the worker's copy only. Its tiles are then marked
 //! `depth_lost`: their depth reads as NaN, and a draw into one before the next clear sees the
 //! far plane there.
 //!

@@ -41,8 +41,8 @@ pub struct RasterState {
     pub blend: Blend,
     /// Keep the draw's depth in the framebuffer (default). Off, the draw promises that
     /// nothing reads its depth afterwards (no depth test before the next clear, no
-    /// [`Framebuffer::depth_at`](super::Framebuffer::depth_at)), and a draw that streams its
-    /// tiles then stores colour only: 12 of a pixel's 16 bytes (see [`super::framebuffer`]).
+    /// [`Framebuffer::depth_at`](super::Framebuffer::depth_at)), and a one-segment draw then
+    /// stores colour only: 12 of a pixel's 16 bytes (see [`super::framebuffer`]).
     pub keep_depth: bool,
 }
 
