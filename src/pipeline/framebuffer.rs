@@ -83,8 +83,8 @@ pub(crate) struct TileState {
     /// others hold the clear colour; depth is current in the rows with a bit set, the others
     /// hold 1 (see the module's note on streamed tiles). All ones: fully current.
     pub written: [u64; TILE as usize],
-    /// A streamed draw left depth out of the tile's storage (`keep_depth` off): the written
-    /// rows' depth is unknown until the next clear.
+    /// A one-segment draw left depth out of the tile's storage (`keep_depth` off): the
+    /// written rows' depth is unknown until the next clear.
     pub depth_lost: bool,
 }
 
@@ -244,10 +244,18 @@ impl Framebuffer {
         clear_color: Vec3,
         read_color: bool,
     ) {
+        Self::load_depth(state, depth, local);
+        state.depth_lost = true;
+        Self::fill_unwritten(state, color, clear_color, read_color);
+    }
+
+    /// Starts a cleared tile's written bits afresh and copies the depth of the rows with a
+    /// written pixel into a worker's copy (1 in the others, and everywhere if it was lost).
+    fn load_depth(state: &mut TileState, depth: &[f32], local: &mut [f32; TILE_PIXELS]) {
         if std::mem::take(&mut state.cleared) {
             state.written = [0; TILE as usize];
         }
-        let lost = std::mem::replace(&mut state.depth_lost, true);
+        let lost = std::mem::take(&mut state.depth_lost);
         let rows = local
             .chunks_exact_mut(TILE as usize)
             .zip(depth.chunks_exact(TILE as usize));
@@ -258,7 +266,6 @@ impl Framebuffer {
                 ld.copy_from_slice(d);
             }
         }
-        Self::fill_unwritten(state, color, clear_color, read_color);
     }
 
     /// [`Framebuffer::prepare_tile`] into a worker's copy of the tile: the rows with a
@@ -272,26 +279,15 @@ impl Framebuffer {
         clear_color: Vec3,
         read_color: bool,
     ) {
-        if std::mem::take(&mut state.cleared) {
-            state.written = [0; TILE as usize];
-        }
-        let depth_lost = std::mem::take(&mut state.depth_lost);
+        Self::load_depth(state, depth, &mut local.depth);
         let runs_per_row = TILE as usize / LANES;
-        let rows = (local.color.chunks_exact_mut(runs_per_row))
-            .zip(local.depth.chunks_exact_mut(TILE as usize))
-            .zip(
-                color
-                    .chunks_exact(runs_per_row)
-                    .zip(depth.chunks_exact(TILE as usize)),
-            );
-        for (((lc, ld), (c, d)), &bits) in rows.zip(&state.written) {
+        let rows = local.color.chunks_exact_mut(runs_per_row);
+        for ((lc, c), &bits) in rows
+            .zip(color.chunks_exact(runs_per_row))
+            .zip(&state.written)
+        {
             if bits != 0 {
                 lc.copy_from_slice(c);
-            }
-            if bits == 0 || depth_lost {
-                ld.fill(1.0);
-            } else {
-                ld.copy_from_slice(d);
             }
         }
         Self::fill_unwritten(state, &mut local.color[..], clear_color, read_color);

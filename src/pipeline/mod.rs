@@ -414,12 +414,17 @@ fn draw_inner<S: Shader>(
     // Not for a deferred shader, whose resolve writes each tile's colour in order while it
     // computes: per-fragment Phong went 15.4-17.8 → 16.3-17.5 ms (five pairs), the copy
     // costing more than the stalls it spared.
-    let one = ranges.ranges.len() == 1;
-    let stream = one && (!S::DEFERRED || S::CHEAP);
     // A one-segment draw whose depth is dropped ([`RasterState::keep_depth`]) and that
     // colours in place keeps its depth in the worker's cached copy only: 32×64 sphere
     // per-fragment, 1 thread, four alternated pairs, 8.14-8.28 → 7.82-8.08 ms.
-    let local_depth = one && !stream && !state.keep_depth;
+    let one = ranges.ranges.len() == 1;
+    let mode = if one && (!S::DEFERRED || S::CHEAP) {
+        TileMode::Streamed
+    } else if one && !state.keep_depth {
+        TileMode::LocalDepth
+    } else {
+        TileMode::InPlace
+    };
     par::keep_awake(|| {
         if whole {
             let t0 = Instant::now();
@@ -440,11 +445,6 @@ fn draw_inner<S: Shader>(
             let t1 = Instant::now();
             let front = front_pass(shader, verts, seg, skip, fb, state, front);
             let t2 = Instant::now();
-            let mode = match (stream, local_depth) {
-                (true, _) => TileMode::Streamed,
-                (false, true) => TileMode::LocalDepth,
-                (false, false) => TileMode::InPlace,
-            };
             raster_pass(shader, front, fb, state, mode, &mut stats);
             let t3 = Instant::now();
             for ch in front {
