@@ -8,11 +8,13 @@
 //! round's 1-thread / 2-thread ratio; last, the median of those ratios. The mesh is drawn in
 //! the common scene of `benches/peers` at 1920×1080 (defaults: per-vertex, 9 rounds of 5
 //! frames). `--only 1|2` runs one pool only (for a profiler); `--discard-depth` renders as the
-//! CLI does (`RenderOptions::keep_depth` off).
+//! CLI does (`RenderOptions::keep_depth` off); `--json` adds a last line with the same figures
+//! as JSON (`median_ratio`, the rounds' `ratios` and their 1- and 2-thread `frame_ms`), which
+//! `benches/peers/run.sh` records beside the CLI's separate 1- and 2-thread runs.
 //!
 //! ```text
 //! cargo run --release --example alternate -- MESH.obj [flat|gouraud|phong|auto]
-//!     [--rounds R] [--frames F] [--only 1|2] [--discard-depth]
+//!     [--rounds R] [--frames F] [--only 1|2] [--discard-depth] [--json]
 //! ```
 
 use illume::{FrameStats, Frequency, RenderOptions, Renderer, Scene};
@@ -28,12 +30,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .next()
         .ok_or("usage: alternate MESH.obj [mode] [--rounds R] [--frames F]")?;
     let (mut mode, mut rounds, mut frames) = (Frequency::Gouraud, 9usize, 5usize);
-    let (mut only, mut keep_depth) = (None, true);
+    let (mut only, mut keep_depth, mut json) = (None, true, false);
     while let Some(a) = args.next() {
         match a.as_str() {
             "--rounds" => rounds = args.next().ok_or("--rounds N")?.parse()?,
             "--frames" => frames = args.next().ok_or("--frames N")?.parse()?,
             "--discard-depth" => keep_depth = false,
+            "--json" => json = true,
             "--only" => only = Some(args.next().ok_or("--only 1|2")?.parse::<usize>()?),
             m => mode = m.parse().map_err(|e| format!("{m}: {e}"))?,
         }
@@ -60,7 +63,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         p.install(|| r.frames(2, 1));
     }
     let stage = |f: &[FrameStats], g: fn(&FrameStats) -> f64| median(f.iter().map(g).collect());
-    let mut ratios = Vec::new();
+    let (mut ratios, mut rows) = (Vec::new(), Vec::new());
     println!("round  1t ms (vertex setup raster)   2t ms (vertex setup raster)   1t/2t");
     for k in 0..rounds {
         let mut med = [0.0; 2];
@@ -81,8 +84,30 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             );
         }
         ratios.push(med[0] / med[1]);
+        rows.push(med);
         println!("{line}  {:5.2}", med[0] / med[1]);
     }
-    println!("median ratio {:.3}", median(ratios));
+    let m = median(ratios.clone());
+    println!("median ratio {m:.3}");
+    if json {
+        // NaN (a pool left out with --only) is not JSON: null.
+        let num = |x: f64| {
+            if x.is_finite() {
+                format!("{x:.4}")
+            } else {
+                "null".into()
+            }
+        };
+        let list = |v: &mut dyn Iterator<Item = f64>| v.map(num).collect::<Vec<_>>().join(",");
+        println!(
+            "{{\"mesh\":{mesh:?},\"mode\":\"{mode:?}\",\"rounds\":{rounds},\"frames\":{frames},\
+             \"keep_depth\":{keep_depth},\"median_ratio\":{},\"ratios\":[{}],\
+             \"frame_ms_1t\":[{}],\"frame_ms_2t\":[{}]}}",
+            num(m),
+            list(&mut ratios.iter().copied()),
+            list(&mut rows.iter().map(|r| r[0])),
+            list(&mut rows.iter().map(|r| r[1])),
+        );
+    }
     Ok(())
 }

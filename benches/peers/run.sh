@@ -28,7 +28,8 @@
 # core_rtt.rs, and each CPU's FMA throughput measured just before it as fma_per_ns, see
 # fma_rate.rs; with taskset and two CPUs, also per row and repeat a 1-thread illume run pinned
 # to each CPU in turn, as renderer illume-alone, then two at once, one on each, as renderer
-# illume-beside: the scaling's ceiling in the tables), table.md (the tables, machine load,
+# illume-beside: the scaling's ceiling in the tables; and per row and repeat examples/alternate's
+# in-process scaling, as renderer illume-alternate), table.md (the tables, machine load,
 # versions), compare.txt (image metrics), images/ (the 32x64-sphere images of all three
 # renderers).
 set -euo pipefail
@@ -110,8 +111,11 @@ log "building the euc peer (RUSTFLAGS='$FLAGS', target dir $EUC_TARGET)"
 (cd "$SCRATCH/euc" && CARGO_TARGET_DIR="$EUC_TARGET" cargo build --release --locked) >&2
 EUC="$EUC_TARGET/release/euc-peer"
 log "building illume (RUSTFLAGS='$FLAGS', target dir $ILLUME_TARGET)"
-(cd "$REPO" && CARGO_TARGET_DIR="$ILLUME_TARGET" cargo build --release) >&2
+(cd "$REPO" && CARGO_TARGET_DIR="$ILLUME_TARGET" cargo build --release --bin illume --example alternate) >&2
 ILLUME="$ILLUME_TARGET/release/illume"
+# 1- and 2-thread pools in turn in one process (examples/alternate.rs): the scaling with the
+# host's drift between separate runs filtered out.
+ALTERNATE="$ILLUME_TARGET/release/examples/alternate"
 # The core-to-core round trip, recorded before every run: the vCPUs' placement of the moment.
 RTT="$SCRATCH/core_rtt"
 log "building the core-to-core probe ($HERE/core_rtt.rs)"
@@ -195,8 +199,9 @@ report() {
   local line; line="$(tail -n 1 "$so")"
   if [ "$rc" = 0 ] && [ "${line:0:1}" = "{" ]; then
     record "$r" "$m" "$mode" "$t" "$line" "" "$rtt" "$fma"
-    log "$(printf '%-17s %-7s %d thr  %-8s %s ms  (core round trip %s ns, FMA/ns per CPU %s)' "$m" "$mode" "$t" "$r" \
-      "$("$PY" -c 'import json,sys; d=json.loads(sys.argv[1]); print(d.get("median_frame_ms", d.get("ms_median")))' "$line")" "$rtt" "$fma")"
+    # A frame time in ms, or (illume-alternate) the in-process 1t/2t ratio.
+    log "$(printf '%-17s %-7s %d thr  %-8s %s  (core round trip %s ns, FMA/ns per CPU %s)' "$m" "$mode" "$t" "$r" \
+      "$("$PY" -c 'import json,sys; d=json.loads(sys.argv[1]); ms=d.get("median_frame_ms", d.get("ms_median")); print("%s ms" % ms if ms is not None else "%s x (1t/2t)" % d.get("median_ratio"))' "$line")" "$rtt" "$fma")"
   else
     record "$r" "$m" "$mode" "$t" "" "exit $rc: $(tail -n 3 "$se" | tr '\n' ' ')" "$rtt" "$fma"
     log "$m $mode $t $r FAILED (exit $rc): $(tail -n 3 "$se")"
@@ -252,6 +257,10 @@ for m in "${MESHES[@]}"; do
       if [ "$(wc -w <<< "$CPUS")" -ge 2 ]; then
         beside "$name" "$mode" "$obj"
       fi
+      # The same scaling in one process: 5 rounds of $FRAMES frames on a 1-thread and then a
+      # 2-thread pool, the depth discarded as the CLI does (renderer illume-alternate).
+      run illume-alternate "$name" "$mode" 2 -- "$ALTERNATE" "$obj" "$mode" --rounds 5 \
+        --frames "$FRAMES" --discard-depth --json
     done
   done
 done

@@ -14,7 +14,9 @@
       illume-alone, pinned) over its time while a second 1-thread run works on the other CPU
       (illume-beside), summed — the throughput two independent threads got from the machine
       relative to one alone, 2.00 when they do not slow each other — and illume's paired
-      scaling over that ceiling, per repeat.
+      scaling over that ceiling, per repeat. And the scaling measured in one process
+      (run.sh's illume-alternate: examples/alternate, 1- and 2-thread pools in turn), the
+      median over the repeats of each run's median ratio.
       With repeats, both tables add *paired* ratios: run k of illume against run k of the
       faster peer (and illume's run k at 1 thread against its run k at 2), which run.sh makes
       neighbours in time, the median of those R ratios — a shared host's slow and fast phases
@@ -187,10 +189,10 @@ def table(args):
     out.append("")
     out.append("Scaling, 1 → 2 threads (frame time at 1 thread / at 2 threads; 2.00 is perfect):")
     out.append("")
-    out.append("| mesh | mode | illume | illume, paired | llvmpipe | illume, vCPUs close "
-               "| illume, vCPUs far | illume, paired, CPUs even | ceiling: two 1-thread runs at once "
-               "| illume, paired / ceiling |")
-    out.append("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|")
+    out.append("| mesh | mode | illume | illume, paired | illume, in one process | llvmpipe "
+               "| illume, vCPUs close | illume, vCPUs far | illume, paired, CPUs even "
+               "| ceiling: two 1-thread runs at once | illume, paired / ceiling |")
+    out.append("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     seen = set()
     for mesh, mode, _ in order:
         if (mesh, mode) in seen:
@@ -206,6 +208,11 @@ def table(args):
                 # Run k at 1 thread over run k at 2 threads (neighbours in time).
                 pr = paired(a or [], [b or []])
                 cells.append("—" if pr is None else "%.2f×" % pr)
+                # examples/alternate: the median over the repeats of each run's median ratio.
+                alt = [(d.get("result") or {}).get("median_ratio")
+                       for d in rows.get((mesh, mode, 2), {}).get("illume-alternate", [])]
+                alt = [x for x in alt if x is not None]
+                cells.append("%.2f× (%d)" % (median(alt), len(alt)) if alt else "—")
         # illume's 2-thread runs by the placement measured just before each.
         one = rows.get((mesh, mode, 1), {}).get("illume") or []
         two = rows.get((mesh, mode, 2), {}).get("illume") or []
@@ -235,8 +242,13 @@ def table(args):
             eff.append((t1 / t2) / ceil[-1])
         cells.append("%.2f× (%d)" % (median(ceil), len(ceil)) if ceil else "—")
         cells.append("%.0f %%" % (100 * median(eff)) if eff else "—")
-        out.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (mesh, mode, *cells))
+        out.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (mesh, mode, *cells))
     out.append("")
+    out.append("In one process: examples/alternate after each repeat's runs, a 1-thread and a "
+               "2-thread pool rendering the mesh in turn, 5 rounds of the same frame count, the "
+               "depth discarded as the CLI does; each run's median of its rounds' 1t/2t ratios, "
+               "then the median over the runs (their count in brackets). Rounds a few frames "
+               "apart see a shared host in mostly the same state; separate runs do not.")
     out.append("Core round trip: two threads handing a cache line back and forth (core_rtt.rs), "
                "measured before every run. On a VM the vCPUs' placement changes now and then; "
                "close (< %.0f ns) they share a cache, far apart every line one thread writes "
