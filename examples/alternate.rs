@@ -7,7 +7,16 @@
 //! Columns: each pool's median frame and its vertex, set-up and raster stages (ms), then the
 //! round's 1-thread / 2-thread ratio; last, the median of those ratios. The mesh is drawn in
 //! the common scene of `benches/peers` at 1920×1080 (defaults: per-vertex, 9 rounds of 5
-//! frames). `--only 1|2` runs one pool only (for a profiler); `--discard-depth` renders as the
+//! frames).
+//!
+//! Around every round, a core probe: four register-only multiply–xorshift chains (no memory
+//! traffic, as `examples/cores`) on the 1-thread pool, then on both threads of the 2-thread
+//! pool at once; 2 · t(1) / t(2) is what a second core offered at that moment, 2.00 when the
+//! two virtual CPUs ran on two free physical cores, ~1.0–1.3 when the host put them on one
+//! core's two hardware threads or a neighbour took half of one. The last lines add the median
+//! ratio over the rounds whose two probes (before and after) both read ≥ 1.90.
+//!
+//! `--only 1|2` runs one pool only (for a profiler); `--discard-depth` renders as the
 //! CLI does (`RenderOptions::keep_depth` off); `--json` adds a last line with the same figures
 //! as JSON (`median_ratio`, the rounds' `ratios` and their 1- and 2-thread `frame_ms`), which
 //! `benches/peers/run.sh` records beside the CLI's separate 1- and 2-thread runs.
@@ -18,6 +27,38 @@
 //! ```
 
 use illume::{FrameStats, Frequency, RenderOptions, Renderer, Scene};
+use rayon::ThreadPool;
+use std::time::Instant;
+
+/// A round counts as having had two full cores when both its probes read at least this.
+const TWO_CORES: f64 = 1.9;
+
+/// Four independent dependency chains, `n` steps each; the result keeps them live.
+fn compute(n: u64, seed: u64) -> u64 {
+    let (mut a, mut b, mut c, mut d) =
+        (seed | 1, seed ^ 0x9E37, seed.rotate_left(7) | 3, seed + 11);
+    for _ in 0..n {
+        a = a.wrapping_mul(0x2545_F491_4F6C_DD1D) ^ (a >> 29);
+        b = b.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ (b >> 31);
+        c = c.wrapping_mul(0xBF58_476D_1CE4_E5B9) ^ (c >> 27);
+        d = d.wrapping_mul(0x94D0_49BB_1331_11EB) ^ (d >> 30);
+    }
+    a ^ b ^ c ^ d
+}
+
+/// What a second core offers now: 2 · the time of [`compute`] on the 1-thread pool over the
+/// wall time of the same work on each thread of the 2-thread pool at once (a few ms each).
+fn core_probe(pools: &[ThreadPool; 2]) -> f64 {
+    const STEPS: u64 = 3_000_000;
+    let t = Instant::now();
+    let a = pools[0].install(|| compute(STEPS, 1));
+    let t1 = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let b = pools[1].broadcast(|c| compute(STEPS, c.index() as u64 + 2));
+    let t2 = t.elapsed().as_secs_f64();
+    std::hint::black_box((a, b));
+    2.0 * t1 / t2
+}
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -63,9 +104,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         p.install(|| r.frames(2, 1));
     }
     let stage = |f: &[FrameStats], g: fn(&FrameStats) -> f64| median(f.iter().map(g).collect());
-    let (mut ratios, mut rows) = (Vec::new(), Vec::new());
-    println!("round  1t ms (vertex setup raster)   2t ms (vertex setup raster)   1t/2t");
+    let (mut ratios, mut rows, mut probes) = (Vec::new(), Vec::new(), Vec::new());
+    println!(
+        "round  1t ms (vertex setup raster)   2t ms (vertex setup raster)   1t/2t  cores before/after"
+    );
     for k in 0..rounds {
+        let before = core_probe(&pools);
         let mut med = [0.0; 2];
         let mut line = format!("{k:5}");
         for (i, (p, r)) in pools.iter().zip(&mut renderers).enumerate() {
@@ -83,12 +127,30 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 stage(&f, |s| s.draw.raster_ms)
             );
         }
+        let after = core_probe(&pools);
         ratios.push(med[0] / med[1]);
         rows.push(med);
-        println!("{line}  {:5.2}", med[0] / med[1]);
+        probes.push([before, after]);
+        println!("{line}  {:5.2}  {before:4.2}/{after:4.2}", med[0] / med[1]);
     }
     let m = median(ratios.clone());
     println!("median ratio {m:.3}");
+    let full: Vec<f64> = ratios
+        .iter()
+        .zip(&probes)
+        .filter(|(_, p)| p.iter().all(|&x| x >= TWO_CORES))
+        .map(|(&r, _)| r)
+        .collect();
+    let n_full = full.len();
+    let m_full = if full.is_empty() {
+        f64::NAN
+    } else {
+        median(full)
+    };
+    println!(
+        "median ratio over the {n_full} of {rounds} rounds with both core probes >= {TWO_CORES:.2}: \
+         {m_full:.3}"
+    );
     if json {
         // NaN (a pool left out with --only) is not JSON: null.
         let num = |x: f64| {
@@ -102,11 +164,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         println!(
             "{{\"mesh\":{mesh:?},\"mode\":\"{mode:?}\",\"rounds\":{rounds},\"frames\":{frames},\
              \"keep_depth\":{keep_depth},\"median_ratio\":{},\"ratios\":[{}],\
-             \"frame_ms_1t\":[{}],\"frame_ms_2t\":[{}]}}",
+             \"frame_ms_1t\":[{}],\"frame_ms_2t\":[{}],\"core_probe_before\":[{}],\
+             \"core_probe_after\":[{}],\"two_cores\":{TWO_CORES},\
+             \"rounds_with_two_cores\":{n_full},\"median_ratio_with_two_cores\":{}}}",
             num(m),
             list(&mut ratios.iter().copied()),
             list(&mut rows.iter().map(|r| r[0])),
             list(&mut rows.iter().map(|r| r[1])),
+            list(&mut probes.iter().map(|p| p[0])),
+            list(&mut probes.iter().map(|p| p[1])),
+            num(m_full),
         );
     }
     Ok(())

@@ -16,7 +16,8 @@
       relative to one alone, 2.00 when they do not slow each other — and illume's paired
       scaling over that ceiling, per repeat. And the scaling measured in one process
       (run.sh's illume-alternate: examples/alternate, 1- and 2-thread pools in turn), the
-      median over the repeats of each run's median ratio.
+      median over the repeats of each run's median ratio, and the median over the rounds
+      whose core probes (alternate's, around each round) read two full cores.
       With repeats, both tables add *paired* ratios: run k of illume against run k of the
       faster peer (and illume's run k at 1 thread against its run k at 2), which run.sh makes
       neighbours in time, the median of those R ratios — a shared host's slow and fast phases
@@ -189,10 +190,11 @@ def table(args):
     out.append("")
     out.append("Scaling, 1 → 2 threads (frame time at 1 thread / at 2 threads; 2.00 is perfect):")
     out.append("")
-    out.append("| mesh | mode | illume | illume, paired | illume, in one process | llvmpipe "
+    out.append("| mesh | mode | illume | illume, paired | illume, in one process "
+               "| in one process, two full cores | llvmpipe "
                "| illume, vCPUs close | illume, vCPUs far | illume, paired, CPUs even "
                "| ceiling: two 1-thread runs at once | illume, paired / ceiling |")
-    out.append("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    out.append("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     seen = set()
     for mesh, mode, _ in order:
         if (mesh, mode) in seen:
@@ -209,10 +211,22 @@ def table(args):
                 pr = paired(a or [], [b or []])
                 cells.append("—" if pr is None else "%.2f×" % pr)
                 # examples/alternate: the median over the repeats of each run's median ratio.
-                alt = [(d.get("result") or {}).get("median_ratio")
-                       for d in rows.get((mesh, mode, 2), {}).get("illume-alternate", [])]
-                alt = [x for x in alt if x is not None]
+                runs = [d.get("result") or {}
+                        for d in rows.get((mesh, mode, 2), {}).get("illume-alternate", [])]
+                alt = [x["median_ratio"] for x in runs if x.get("median_ratio") is not None]
                 cells.append("%.2f× (%d)" % (median(alt), len(alt)) if alt else "—")
+                # Its rounds, all repeats pooled, whose core probes before and after both
+                # read two full cores.
+                full, total = [], 0
+                for x in runs:
+                    probes = zip(x.get("ratios", []), x.get("core_probe_before", []),
+                                 x.get("core_probe_after", []))
+                    for q, p0, p1 in probes:
+                        total += 1
+                        if None not in (q, p0, p1) and min(p0, p1) >= x.get("two_cores", 1.9):
+                            full.append(q)
+                cells.append("%.2f× (%d of %d rounds)" % (median(full), len(full), total)
+                             if full else "— (0 of %d rounds)" % total)
         # illume's 2-thread runs by the placement measured just before each.
         one = rows.get((mesh, mode, 1), {}).get("illume") or []
         two = rows.get((mesh, mode, 2), {}).get("illume") or []
@@ -242,13 +256,17 @@ def table(args):
             eff.append((t1 / t2) / ceil[-1])
         cells.append("%.2f× (%d)" % (median(ceil), len(ceil)) if ceil else "—")
         cells.append("%.0f %%" % (100 * median(eff)) if eff else "—")
-        out.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (mesh, mode, *cells))
+        out.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (mesh, mode, *cells))
     out.append("")
     out.append("In one process: examples/alternate after each repeat's runs, a 1-thread and a "
                "2-thread pool rendering the mesh in turn, 5 rounds of the same frame count, the "
                "depth discarded as the CLI does; each run's median of its rounds' 1t/2t ratios, "
                "then the median over the runs (their count in brackets). Rounds a few frames "
-               "apart see a shared host in mostly the same state; separate runs do not.")
+               "apart see a shared host in mostly the same state; separate runs do not. "
+               "Two full cores: the rounds (all repeats pooled) whose core probes just before "
+               "and just after both read ≥ 1.90 — register-only chains on one thread, then on "
+               "both threads at once, 2 · t(1) / t(2) — the median of their ratios; a probe near "
+               "1.0–1.3 means the host ran the two vCPUs on one physical core at the time.")
     out.append("Core round trip: two threads handing a cache line back and forth (core_rtt.rs), "
                "measured before every run. On a VM the vCPUs' placement changes now and then; "
                "close (< %.0f ns) they share a cache, far apart every line one thread writes "
