@@ -18,8 +18,9 @@
 //!
 //! `--only 1|2` runs one pool only (for a profiler); `--discard-depth` renders as the
 //! CLI does (`RenderOptions::keep_depth` off); `--json` adds a last line with the same figures
-//! as JSON (`median_ratio`, the rounds' `ratios` and their 1- and 2-thread `frame_ms`), which
-//! `benches/peers/run.sh` records beside the CLI's separate 1- and 2-thread runs.
+//! as JSON (`median_ratio`; the rounds' `ratios`, 1- and 2-thread `frame_ms` and core probes;
+//! `median_ratio_with_two_cores`), which `benches/peers/run.sh` records beside the CLI's
+//! separate 1- and 2-thread runs.
 //!
 //! ```text
 //! cargo run --release --example alternate -- MESH.obj [flat|gouraud|phong|auto]
@@ -30,21 +31,12 @@ use illume::{FrameStats, Frequency, RenderOptions, Renderer, Scene};
 use rayon::ThreadPool;
 use std::time::Instant;
 
+#[path = "common/compute.rs"]
+mod common;
+use common::compute;
+
 /// A round counts as having had two full cores when both its probes read at least this.
 const TWO_CORES: f64 = 1.9;
-
-/// Four independent dependency chains, `n` steps each; the result keeps them live.
-fn compute(n: u64, seed: u64) -> u64 {
-    let (mut a, mut b, mut c, mut d) =
-        (seed | 1, seed ^ 0x9E37, seed.rotate_left(7) | 3, seed + 11);
-    for _ in 0..n {
-        a = a.wrapping_mul(0x2545_F491_4F6C_DD1D) ^ (a >> 29);
-        b = b.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ (b >> 31);
-        c = c.wrapping_mul(0xBF58_476D_1CE4_E5B9) ^ (c >> 27);
-        d = d.wrapping_mul(0x94D0_49BB_1331_11EB) ^ (d >> 30);
-    }
-    a ^ b ^ c ^ d
-}
 
 /// What a second core offers now: 2 · the time of [`compute`] on the 1-thread pool over the
 /// wall time of the same work on each thread of the 2-thread pool at once (a few ms each).
