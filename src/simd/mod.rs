@@ -235,7 +235,7 @@ pub enum Level {
     /// 1920×1080, ten alternated runs: 32×64 sphere per-fragment 7.27 → 6.84 ms (median of
     /// the runs' medians), 256×512 sphere per-fragment 14.55 → 14.23; per-vertex and the bunny
     /// within noise. Still eight lanes on purpose: the batch shader with two runs in one
-    /// 512-bit register (a pack type with the same bits, tested) was measured slower on that
+    /// 512-bit register (a pack type of the same IEEE operations) was measured slower on that
     /// Zen 5 VM — 32×64 sphere per-fragment, 1 thread, three alternated pairs each, 4.10–4.42
     /// ms with two 256-bit runs against 4.45–4.71 ms with one 512-bit register (2026-12-24).
     Avx512,
