@@ -668,46 +668,50 @@ fn raster_pass<S: Shader>(
         <(raster::TileScratch<_, _>, Option<LocalTile>)>::default,
         |(scratch, local), i, color_lines, depth_lines, tile| {
             let origin = [(i as i32 % tiles_x) * t, (i as i32 / tiles_x) * t];
-            let target = if mode == TileMode::LocalDepth {
-                let color = bytemuck::cast_slice_mut(color_lines);
-                let local = local.get_or_insert_with(LocalTile::default);
-                let depth = bytemuck::cast_slice(depth_lines);
-                Framebuffer::prepare_tile_local_depth(
-                    tile,
-                    color,
-                    depth,
-                    &mut local.depth,
-                    clear_color,
-                    read_color,
-                );
-                TileTarget {
-                    color: color.try_into().expect("a tile's pixels"),
-                    depth: &mut local.depth,
-                    written: &mut tile.written,
-                    origin,
+            let target = match mode {
+                TileMode::LocalDepth => {
+                    let color = bytemuck::cast_slice_mut(color_lines);
+                    let local = local.get_or_insert_with(LocalTile::default);
+                    let depth = bytemuck::cast_slice(depth_lines);
+                    Framebuffer::prepare_tile_local_depth(
+                        tile,
+                        color,
+                        depth,
+                        &mut local.depth,
+                        clear_color,
+                        read_color,
+                    );
+                    TileTarget {
+                        color: color.try_into().expect("a tile's pixels"),
+                        depth: &mut local.depth,
+                        written: &mut tile.written,
+                        origin,
+                    }
                 }
-            } else if mode == TileMode::Streamed {
-                let (color, depth) = (
-                    bytemuck::cast_slice(color_lines),
-                    bytemuck::cast_slice(depth_lines),
-                );
-                let local = local.get_or_insert_with(LocalTile::default);
-                Framebuffer::load_tile(tile, color, depth, local, clear_color, read_color);
-                TileTarget {
-                    color: &mut local.color,
-                    depth: &mut local.depth,
-                    written: &mut tile.written,
-                    origin,
+                TileMode::Streamed => {
+                    let (color, depth) = (
+                        bytemuck::cast_slice(color_lines),
+                        bytemuck::cast_slice(depth_lines),
+                    );
+                    let local = local.get_or_insert_with(LocalTile::default);
+                    Framebuffer::load_tile(tile, color, depth, local, clear_color, read_color);
+                    TileTarget {
+                        color: &mut local.color,
+                        depth: &mut local.depth,
+                        written: &mut tile.written,
+                        origin,
+                    }
                 }
-            } else {
-                let color = bytemuck::cast_slice_mut(color_lines);
-                let depth = bytemuck::cast_slice_mut(depth_lines);
-                Framebuffer::prepare_tile(tile, color, depth, clear_color, read_color);
-                TileTarget {
-                    color: color.try_into().expect("a tile's pixels"),
-                    depth: depth.try_into().expect("a tile's pixels"),
-                    written: &mut tile.written,
-                    origin,
+                TileMode::InPlace => {
+                    let color = bytemuck::cast_slice_mut(color_lines);
+                    let depth = bytemuck::cast_slice_mut(depth_lines);
+                    Framebuffer::prepare_tile(tile, color, depth, clear_color, read_color);
+                    TileTarget {
+                        color: color.try_into().expect("a tile's pixels"),
+                        depth: depth.try_into().expect("a tile's pixels"),
+                        written: &mut tile.written,
+                        origin,
+                    }
                 }
             };
             let counts = simd::dispatch(TileKernel {
