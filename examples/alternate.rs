@@ -5,7 +5,12 @@
 //! median of the rounds' ratios is the scaling with the host's drift filtered out.
 //!
 //! Columns: each pool's median frame and its vertex, set-up and raster stages (ms), then the
-//! round's 1-thread / 2-thread ratio; last, the median of those ratios. The mesh is drawn in
+//! round's 1-thread / 2-thread ratio; last, the median of those ratios. Then where a ratio
+//! below 2 went (`illume::pipeline::DrawStats::busy_ms`, summed over the round's frames): **idle**, the
+//! share of the 2-thread pool's time in the parallel phases that a worker spent waiting for
+//! the other (tails, wake-ups), and **work**, the workers' time in those phases at 2 threads
+//! over the same at 1: above 1.00 the same work ran slower on each thread (caches, memory or a
+//! core shared with the other thread or with other guests). The mesh is drawn in
 //! the common scene of `benches/peers` at 1920×1080 (defaults: per-vertex, 9 rounds of 5
 //! frames).
 //!
@@ -18,8 +23,8 @@
 //!
 //! `--only 1|2` runs one pool only (for a profiler); `--discard-depth` renders as the
 //! CLI does (`RenderOptions::keep_depth` off); `--json` adds a last line with the same figures
-//! as JSON (`median_ratio`; the rounds' `ratios`, 1- and 2-thread `frame_ms` and core probes;
-//! `median_ratio_with_two_cores`), which `benches/peers/run.sh` records beside the CLI's
+//! as JSON (`median_ratio`; the rounds' `ratios`, 1- and 2-thread `frame_ms`, core probes,
+//! `idle_2t` and `work_2t_over_1t`; `median_ratio_with_two_cores`), which `benches/peers/run.sh` records beside the CLI's
 //! separate 1- and 2-thread runs.
 //!
 //! ```text
@@ -97,12 +102,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let stage = |f: &[FrameStats], g: fn(&FrameStats) -> f64| median(f.iter().map(g).collect());
     let (mut ratios, mut rows, mut probes) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut idles, mut works) = (Vec::new(), Vec::new());
     println!(
-        "round  1t ms (vertex setup raster)   2t ms (vertex setup raster)   1t/2t  cores before/after"
+        "round  1t ms (vertex setup raster)   2t ms (vertex setup raster)   1t/2t  cores before/after  idle  work"
     );
     for k in 0..rounds {
         let before = core_probe(&pools);
         let mut med = [0.0; 2];
+        // Per pool: the workers' time and the wall time in the parallel phases.
+        let mut busy = [[f64::NAN; 2]; 2];
         let mut line = format!("{k:5}");
         for (i, (p, r)) in pools.iter().zip(&mut renderers).enumerate() {
             if only.is_some_and(|t| t != i + 1) {
@@ -111,6 +119,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
             let f = p.install(|| r.timed_frames(0, frames));
             med[i] = stage(&f, |s| s.frame_ms);
+            busy[i] = [
+                f.iter().map(|s| s.draw.busy_ms).sum(),
+                f.iter().map(|s| s.draw.phase_ms).sum(),
+            ];
             line += &format!(
                 "  {:7.2} ({:6.2} {:6.2} {:6.2})",
                 med[i],
@@ -120,10 +132,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             );
         }
         let after = core_probe(&pools);
+        let idle = 1.0 - busy[1][0] / (2.0 * busy[1][1]);
+        let work = busy[1][0] / busy[0][0];
         ratios.push(med[0] / med[1]);
         rows.push(med);
         probes.push([before, after]);
-        println!("{line}  {:5.2}  {before:4.2}/{after:4.2}", med[0] / med[1]);
+        idles.push(idle);
+        works.push(work);
+        println!(
+            "{line}  {:5.2}  {before:4.2}/{after:4.2}          {:4.1}% {work:5.2}",
+            med[0] / med[1],
+            100.0 * idle
+        );
     }
     let m = median(ratios.clone());
     println!("median ratio {m:.3}");
@@ -158,7 +178,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
              \"keep_depth\":{keep_depth},\"median_ratio\":{},\"ratios\":[{}],\
              \"frame_ms_1t\":[{}],\"frame_ms_2t\":[{}],\"core_probe_before\":[{}],\
              \"core_probe_after\":[{}],\"two_cores\":{TWO_CORES},\
-             \"rounds_with_two_cores\":{n_full},\"median_ratio_with_two_cores\":{}}}",
+             \"rounds_with_two_cores\":{n_full},\"median_ratio_with_two_cores\":{},\
+             \"idle_2t\":[{}],\"work_2t_over_1t\":[{}]}}",
             num(m),
             list(&mut ratios.iter().copied()),
             list(&mut rows.iter().map(|r| r[0])),
@@ -166,6 +187,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             list(&mut probes.iter().map(|p| p[0])),
             list(&mut probes.iter().map(|p| p[1])),
             num(m_full),
+            list(&mut idles.iter().copied()),
+            list(&mut works.iter().copied()),
         );
     }
     Ok(())

@@ -47,6 +47,8 @@ fn renders_showcase_and_obj_with_stats() {
         "\"clip_setup_ms\":",
         "\"bin_ms\":",
         "\"raster_shade_ms\":",
+        "\"phase_ms\":",
+        "\"busy_ms\":",
         "\"encode_ms\":",
         "\"triangles_in\":",
         "\"culled\":",
@@ -67,6 +69,15 @@ fn renders_showcase_and_obj_with_stats() {
     times.sort_by(f64::total_cmp);
     assert_eq!(v["median_frame_ms"].as_f64(), Some(times[1]), "{line}");
     assert_eq!(v["min_frame_ms"].as_f64(), Some(times[0]), "{line}");
+    // The parallel phases lie within the frame, and each thread's time in them within the
+    // phases (printed to 1 µs, hence the slack).
+    let f = |k: &str| v[k].as_f64().unwrap_or_else(|| panic!("{k} in {line}"));
+    let threads = f("threads");
+    assert!(f("phase_ms") <= f("median_frame_ms") + 0.002, "{line}");
+    assert!(
+        f("busy_ms") <= threads * f("phase_ms") + 0.002 * threads,
+        "{line}"
+    );
     let img = image::open(&out).unwrap();
     assert_eq!((img.width(), img.height()), (96, 64));
 

@@ -191,10 +191,10 @@ def table(args):
     out.append("Scaling, 1 → 2 threads (frame time at 1 thread / at 2 threads; 2.00 is perfect):")
     out.append("")
     out.append("| mesh | mode | illume | illume, paired | illume, in one process "
-               "| in one process, two full cores | llvmpipe "
+               "| in one process, two full cores | in one process: 2t idle / work | llvmpipe "
                "| illume, vCPUs close | illume, vCPUs far | illume, paired, CPUs even "
                "| ceiling: two 1-thread runs at once | illume, paired / ceiling |")
-    out.append("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    out.append("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     seen = set()
     for mesh, mode, _ in order:
         if (mesh, mode) in seen:
@@ -227,6 +227,12 @@ def table(args):
                             full.append(q)
                 cells.append("%.2f× (%d of %d rounds)" % (median(full), len(full), total)
                              if full else "— (0 of %d rounds)" % total)
+                # Where the rest went, over the same rounds pooled: the 2-thread pool's time
+                # waiting in its phases, and its workers' time over the 1-thread pool's.
+                idle = [v for x in runs for v in x.get("idle_2t", []) if v is not None]
+                work = [v for x in runs for v in x.get("work_2t_over_1t", []) if v is not None]
+                cells.append("%.0f %% / %.2f" % (100 * median(idle), median(work))
+                             if idle and work else "—")
         # illume's 2-thread runs by the placement measured just before each.
         one = rows.get((mesh, mode, 1), {}).get("illume") or []
         two = rows.get((mesh, mode, 2), {}).get("illume") or []
@@ -256,7 +262,8 @@ def table(args):
             eff.append((t1 / t2) / ceil[-1])
         cells.append("%.2f× (%d)" % (median(ceil), len(ceil)) if ceil else "—")
         cells.append("%.0f %%" % (100 * median(eff)) if eff else "—")
-        out.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (mesh, mode, *cells))
+        out.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |"
+                   % (mesh, mode, *cells))
     out.append("")
     out.append("In one process: examples/alternate after each repeat's runs, a 1-thread and a "
                "2-thread pool rendering the mesh in turn, 5 rounds of the same frame count, the "
@@ -266,7 +273,13 @@ def table(args):
                "Two full cores: the rounds (all repeats pooled) whose core probes just before "
                "and just after both read ≥ 1.90 — register-only chains on one thread, then on "
                "both threads at once, 2 · t(1) / t(2) — the median of their ratios; a probe near "
-               "1.0–1.3 means the host ran the two vCPUs on one physical core at the time.")
+               "1.0–1.3 means the host ran the two vCPUs on one physical core at the time. "
+               "2t idle / work (all rounds pooled, medians): the share of the 2-thread pool's "
+               "time in its parallel phases that a worker spent waiting for the other, and the "
+               "workers' time in those phases at 2 threads over the same at 1 thread — above "
+               "1.00 the same work ran slower on each of the two threads (shared caches or "
+               "memory, or a core shared with other work), which no scheduling wins back; "
+               "roughly, scaling ≈ 2 · (1 − idle) / work.")
     out.append("Core round trip: two threads handing a cache line back and forth (core_rtt.rs), "
                "measured before every run. On a VM the vCPUs' placement changes now and then; "
                "close (< %.0f ns) they share a cache, far apart every line one thread writes "

@@ -127,7 +127,8 @@ struct RenderArgs {
     #[arg(long, default_value_t = 1)]
     frames: usize,
     /// Print one JSON line: median and fastest frame time, the median frame's stage
-    /// breakdown, the counters (triangles, fragments, pixels shaded), the peak RSS before
+    /// breakdown (and `phase_ms` / `busy_ms`: the wall time of its parallel phases and the
+    /// workers' time in them, summed over the threads), the counters (triangles, fragments, pixels shaded), the peak RSS before
     /// the PNG encode, and every timed frame's time in render order (`frames_ms`).
     #[arg(long)]
     stats: bool,
@@ -377,7 +378,7 @@ fn serde_json_line(
         concat!(
             "{{\"input\":{:?},\"size\":[{},{}],\"shading\":{:?},\"threads\":{},\"frames\":{},",
             "\"median_frame_ms\":{:.3},\"min_frame_ms\":{:.3},\"clear_ms\":{:.3},\"vertex_ms\":{:.3},\"clip_setup_ms\":{:.3},",
-            "\"bin_ms\":{:.3},\"raster_shade_ms\":{:.3},\"encode_ms\":{:.3},",
+            "\"bin_ms\":{:.3},\"raster_shade_ms\":{:.3},\"phase_ms\":{:.3},\"busy_ms\":{:.3},\"encode_ms\":{:.3},",
             "\"triangles_in\":{},\"culled\":{},\"cluster_culled\":{},\"clipped\":{},\"fragments_shaded\":{},",
             "\"pixels_shaded\":{},\"peak_rss_kb\":{},\"frames_ms\":[{}]}}"
         ),
@@ -397,6 +398,8 @@ fn serde_json_line(
         d.setup_ms,
         d.bin_ms,
         d.raster_ms,
+        d.phase_ms,
+        d.busy_ms,
         encode_ms,
         d.triangles_in,
         d.culled,

@@ -64,6 +64,14 @@ pub struct DrawStats {
     pub bin_ms: f64,
     /// Rasterization + shading time.
     pub raster_ms: f64,
+    /// Wall time of the parallel phases of the vertex, set-up and raster stages (most of
+    /// their time; not the serial steps between them).
+    pub phase_ms: f64,
+    /// Time the workers spent in those phases, summed over the workers ([`par::PhaseTime`]):
+    /// with `t` threads, `1 − busy_ms / (t · phase_ms)` is the share of the threads' time
+    /// lost waiting in a phase, and `busy_ms` against one thread's is how much slower the
+    /// same work ran on each of `t` threads.
+    pub busy_ms: f64,
 }
 
 impl DrawStats {
@@ -79,6 +87,14 @@ impl DrawStats {
         self.setup_ms += o.setup_ms;
         self.bin_ms += o.bin_ms;
         self.raster_ms += o.raster_ms;
+        self.phase_ms += o.phase_ms;
+        self.busy_ms += o.busy_ms;
+    }
+
+    /// Adds a parallel phase's time.
+    fn add_phase(&mut self, t: par::PhaseTime) {
+        self.phase_ms += t.wall_ms;
+        self.busy_ms += t.busy_ms;
     }
 }
 
@@ -428,7 +444,8 @@ fn draw_inner<S: Shader>(
     par::keep_awake(|| {
         if whole {
             let t0 = Instant::now();
-            vertex::run(shader, 0..vertex_count, width, height, eager, None, verts);
+            let time = vertex::run(shader, 0..vertex_count, width, height, eager, None, verts);
+            stats.add_phase(time);
             stats.vertex_ms += ms(t0, Instant::now());
         }
         for (g, range) in ranges.ranges.iter().enumerate() {
@@ -440,10 +457,11 @@ fn draw_inner<S: Shader>(
             if !whole {
                 // With clusters skipped, only the vertex groups the others use.
                 let need = skip.map(|skip| mark_needed(seg, skip, range.clone(), need));
-                vertex::run(shader, range.clone(), width, height, eager, need, verts);
+                let time = vertex::run(shader, range.clone(), width, height, eager, need, verts);
+                stats.add_phase(time);
             }
             let t1 = Instant::now();
-            let front = front_pass(shader, verts, seg, skip, fb, state, front);
+            let front = front_pass(shader, verts, seg, skip, fb, state, front, &mut stats);
             let t2 = Instant::now();
             raster_pass(shader, front, fb, state, mode, &mut stats);
             let t3 = Instant::now();
@@ -582,7 +600,8 @@ fn chunk_starts(n: usize, threads: usize, pieces: &[usize], skip: Option<&[bool]
     starts
 }
 
-/// Clip, set up and bin `indices` in parallel chunks; returns the chunks in use.
+/// Clip, set up and bin `indices` in parallel chunks; returns the chunks in use (the phase's
+/// time added to `stats`).
 #[allow(clippy::too_many_arguments)]
 fn front_pass<'a, S: Shader>(
     shader: &S,
@@ -592,6 +611,7 @@ fn front_pass<'a, S: Shader>(
     fb: &Framebuffer,
     state: &RasterState,
     front: &'a mut Vec<Chunk<S::Varyings, S::Face>>,
+    stats: &mut DrawStats,
 ) -> &'a [Chunk<S::Varyings, S::Face>] {
     let tiles = (fb.tiles_x() * fb.tiles_y()) as usize;
     let threads = par::threads();
@@ -616,7 +636,7 @@ fn front_pass<'a, S: Shader>(
     let ahead = (par::threads() > 1)
         .then(simd::WriteAhead::detect)
         .flatten();
-    par::for_each_mut_local(&mut front[..chunks], |c, ch| {
+    let time = par::for_each_mut_local(&mut front[..chunks], |c, ch| {
         let range = starts[c]..starts[c + 1];
         ch.bins.reset(tiles);
         ch.bins.ahead = ahead;
@@ -630,6 +650,7 @@ fn front_pass<'a, S: Shader>(
             ch,
         )
     });
+    stats.add_phase(time);
     &front[..chunks]
 }
 
@@ -651,7 +672,7 @@ fn raster_pass<S: Shader>(
     let t = TILE as i32;
     let clear_color = fb.clear_color;
     let read_color = state.blend == Blend::Add;
-    let counts = par::for_each_active_chunk(
+    let (counts, time) = par::for_each_active_chunk(
         &mut fb.color,
         &mut fb.depth,
         &mut fb.tiles,
@@ -729,6 +750,7 @@ fn raster_pass<S: Shader>(
             counts
         },
     );
+    stats.add_phase(time);
     for &(_, (kept, shaded)) in &counts {
         stats.fragments_shaded += kept;
         stats.pixels_shaded += shaded;

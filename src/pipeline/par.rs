@@ -5,6 +5,41 @@
 #[cfg(feature = "parallel")]
 use rayon::prelude::*;
 
+/// The time of one or more parallel phases: wall time, and the time the workers spent in
+/// them, summed over the workers (milliseconds). `busy / (threads × wall)` below 1 is time
+/// a worker waited in a phase for the others (a tail, a late wake-up); a `busy` above the
+/// one-thread run's time is the same work running slower on each thread (shared caches,
+/// memory, a core shared with other work), which no scheduling can win back.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PhaseTime {
+    /// Wall time.
+    pub wall_ms: f64,
+    /// Worker time: for each worker that took part, from its start in the phase to the end
+    /// of its last item.
+    pub busy_ms: f64,
+}
+
+impl PhaseTime {
+    /// A phase run on one thread for `ms`.
+    fn serial(ms: f64) -> Self {
+        PhaseTime {
+            wall_ms: ms,
+            busy_ms: ms,
+        }
+    }
+}
+
+impl std::ops::AddAssign for PhaseTime {
+    fn add_assign(&mut self, o: Self) {
+        self.wall_ms += o.wall_ms;
+        self.busy_ms += o.busy_ms;
+    }
+}
+
+fn ms(t: std::time::Duration) -> f64 {
+    t.as_secs_f64() * 1e3
+}
+
 /// `(0..n).map(f).collect()`, in parallel when enabled.
 pub fn map<T: Send, F: Fn(usize) -> T + Sync + Send>(n: usize, f: F) -> Vec<T> {
     #[cfg(feature = "parallel")]
@@ -29,7 +64,7 @@ type ChunkItem<'a, A, B, C> = (usize, &'a mut [A], &'a mut [B], &'a mut C);
 /// own chunks first, then helps with what is left of the others', so a chunk used call after
 /// call (a framebuffer tile, segment after segment) mostly stays in one core's cache (on 2
 /// threads the 4.19 M-triangle sphere's raster took ~10 % less time than with rayon's
-/// splitting). Results in increasing `i`.
+/// splitting). Results in increasing `i`, and the phase's time.
 pub fn for_each_active_chunk<A, B, C, R, T, H, I, F>(
     a: &mut [A],
     b: &mut [B],
@@ -38,7 +73,7 @@ pub fn for_each_active_chunk<A, B, C, R, T, H, I, F>(
     home: H,
     init: I,
     f: F,
-) -> Vec<(usize, R)>
+) -> (Vec<(usize, R)>, PhaseTime)
 where
     A: Send,
     B: Send,
@@ -48,6 +83,7 @@ where
     I: Fn() -> T + Sync + Send,
     F: Fn(&mut T, usize, &mut [A], &mut [B], &mut C) -> R + Sync + Send,
 {
+    let start = std::time::Instant::now();
     let mut homes = Vec::new();
     let work: Vec<ChunkItem<'_, A, B, C>> = a
         .chunks_mut(chunk_a)
@@ -61,19 +97,27 @@ where
         .collect();
     #[cfg(feature = "parallel")]
     if threads() > 1 {
-        return shared_out(work, &homes, threads(), init, |t, (i, a, b, c)| {
-            (i, f(t, i, a, b, c))
-        });
+        return shared_out(
+            work,
+            &homes,
+            threads(),
+            init,
+            |t, (i, a, b, c)| (i, f(t, i, a, b, c)),
+            start,
+        );
     }
     let mut t = init();
-    work.into_iter()
+    let r = work
+        .into_iter()
         .map(|(i, a, b, c)| (i, f(&mut t, i, a, b, c)))
-        .collect()
+        .collect();
+    (r, PhaseTime::serial(ms(start.elapsed())))
 }
 
 /// The work items on more than one thread: item `j` goes first to worker `homes[j]` modulo
 /// `threads`, which takes its own items in order, then helps with what is left of the
-/// others'. Returns `f(state, work[j])` in increasing `j`.
+/// others'. Returns `f(state, work[j])` in increasing `j`, and the phase's time from `start`
+/// (its busy time counts each worker from its first item, or from `start` for the caller).
 #[cfg(feature = "parallel")]
 fn shared_out<W, R, T>(
     work: Vec<W>,
@@ -81,12 +125,13 @@ fn shared_out<W, R, T>(
     threads: usize,
     init: impl Fn() -> T + Sync,
     f: impl Fn(&mut T, W) -> R + Sync,
-) -> Vec<R>
+    start: std::time::Instant,
+) -> (Vec<R>, PhaseTime)
 where
     W: Send,
     R: Send,
 {
-    use std::sync::atomic::{AtomicUsize, Ordering};
+    use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
     use std::sync::Mutex;
     let mut lists: Vec<Vec<usize>> = vec![Vec::new(); threads];
     for (j, h) in homes.iter().enumerate() {
@@ -103,8 +148,11 @@ where
     let items: Vec<Mutex<Option<W>>> = work.into_iter().map(|w| Mutex::new(Some(w))).collect();
     let cursors: Vec<AtomicUsize> = (0..threads).map(|_| AtomicUsize::new(0)).collect();
     let results = Mutex::new(Vec::with_capacity(items.len()));
-    let share = || {
+    let busy_ns = AtomicU64::new(0);
+    // `caller`: the caller's own copy, which counts from `start` (it made the lists).
+    let share = |caller: bool| {
         let me = rayon::current_thread_index().unwrap_or(0);
+        let mut began = caller.then_some(start);
         let mut state = None;
         let mut done = Vec::new();
         for k in 0..threads {
@@ -114,9 +162,13 @@ where
                 let Ok(Some(w)) = taken else {
                     unreachable!("each item is taken once, by the worker whose cursor hit it")
                 };
+                began.get_or_insert_with(std::time::Instant::now);
                 let t = state.get_or_insert_with(&init);
                 done.push((item, f(t, w)));
             }
+        }
+        if let Some(b) = began {
+            busy_ns.fetch_add(b.elapsed().as_nanos() as u64, Ordering::Relaxed);
         }
         results
             .lock()
@@ -125,15 +177,19 @@ where
     };
     rayon::scope(|s| {
         for _ in 1..threads {
-            s.spawn(|_| share());
+            s.spawn(|_| share(false));
         }
-        share();
+        share(true);
     });
     let mut r = results
         .into_inner()
         .unwrap_or_else(std::sync::PoisonError::into_inner);
     r.sort_unstable_by_key(|x| x.0);
-    r.into_iter().map(|(_, r)| r).collect()
+    let time = PhaseTime {
+        wall_ms: ms(start.elapsed()),
+        busy_ms: busy_ns.into_inner() as f64 / 1e6,
+    };
+    (r.into_iter().map(|(_, r)| r).collect(), time)
 }
 
 /// Calls `f(i, &mut items[i])` for every item, in parallel when enabled, the items in
@@ -141,16 +197,21 @@ where
 /// helps with the others' once its own are done. Two calls over lists of proportional
 /// length (a segment's vertex groups, then the chunks of triangles using them) thus put
 /// related items on the same core, and what the first wrote is read from its own cache.
-pub fn for_each_mut_local<T: Send, F: Fn(usize, &mut T) + Sync + Send>(items: &mut [T], f: F) {
+/// Returns the phase's time.
+pub fn for_each_mut_local<T: Send, F: Fn(usize, &mut T) + Sync + Send>(
+    items: &mut [T],
+    f: F,
+) -> PhaseTime {
+    let start = std::time::Instant::now();
     #[cfg(feature = "parallel")]
     if threads() > 1 && items.len() > 1 {
         let n = items.len();
         let homes: Vec<usize> = (0..n).map(|i| i * threads() / n).collect();
         let work: Vec<(usize, &mut T)> = items.iter_mut().enumerate().collect();
-        shared_out(work, &homes, threads(), || (), |_, (i, t)| f(i, t));
-        return;
+        return shared_out(work, &homes, threads(), || (), |_, (i, t)| f(i, t), start).1;
     }
     items.iter_mut().enumerate().for_each(|(i, t)| f(i, t));
+    PhaseTime::serial(ms(start.elapsed()))
 }
 
 /// Runs `f` with the current pool's other workers kept awake: each polls for the pool's work
@@ -351,6 +412,28 @@ mod chunk_tests {
         }
     }
 
+    /// A phase's busy time holds every item's own time and lies within the threads' time:
+    /// two items that each sleep 10 ms make busy ≥ 20 ms (each sleeps inside one worker's
+    /// counted span, on one worker or two), wall ≥ 10 ms and busy ≤ threads × wall.
+    #[test]
+    fn phase_time_holds_the_items_and_fits_the_threads() {
+        for threads in [1, 2] {
+            let pool = pool(threads);
+            let mut items = [0u8; 2];
+            let time = pool.install(|| {
+                for_each_mut_local(&mut items, |_, _| {
+                    std::thread::sleep(std::time::Duration::from_millis(10))
+                })
+            });
+            assert!(time.busy_ms >= 20.0, "{threads} threads: {time:?}");
+            assert!(time.wall_ms >= 10.0, "{threads} threads: {time:?}");
+            assert!(
+                time.busy_ms <= threads as f64 * time.wall_ms,
+                "{threads} threads: {time:?}"
+            );
+        }
+    }
+
     /// Every active chunk is handed out exactly once, with its own items, results come back
     /// in increasing index, and the per-worker state is never shared — on 1, 2 and 3 threads.
     #[test]
@@ -361,7 +444,7 @@ mod chunk_tests {
             let mut a: Vec<u32> = (0..(n * 4) as u32).collect();
             let mut b = vec![0u8; n * 2];
             let mut c = vec![0u32; n];
-            let r = pool.install(|| {
+            let (r, time) = pool.install(|| {
                 for_each_active_chunk(
                     &mut a,
                     &mut b,
@@ -377,6 +460,9 @@ mod chunk_tests {
                     },
                 )
             });
+            // Every worker's time lies within the phase.
+            assert!(time.wall_ms >= 0.0 && time.busy_ms >= 0.0, "{time:?}");
+            assert!(time.busy_ms <= threads as f64 * time.wall_ms, "{time:?}");
             let active: Vec<usize> = (0..n).filter(|i| i % 3 != 1).collect();
             let got: Vec<usize> = r.iter().map(|x| x.0).collect();
             assert_eq!(got, active, "{threads} threads");

@@ -7,6 +7,7 @@ use std::sync::OnceLock;
 use glam::Vec4;
 
 use super::clip::{outcode, PLANES};
+use super::par::PhaseTime;
 use super::setup::{project, project_lanes, Projected};
 use crate::shading::{Shader, Varyings, LANES};
 use crate::simd::{Float, Isa, Mask};
@@ -186,7 +187,7 @@ impl<S: Shader> crate::simd::Kernel for GroupVaryings<'_, S> {
 /// [`Vertices::var`] computes a group's varyings when they are first asked for. With `need`
 /// (a flag per group of [`LANES`] vertices of `range`), only the flagged groups are run, the
 /// others left as they were: a draw that skips every triangle using them (cluster culling)
-/// never reads them.
+/// never reads them. Returns the parallel phase's time.
 pub fn run<S: Shader>(
     shader: &S,
     range: std::ops::Range<usize>,
@@ -195,11 +196,11 @@ pub fn run<S: Shader>(
     eager: bool,
     need: Option<&[AtomicBool]>,
     out: &mut Vertices<S::Varyings>,
-) {
+) -> PhaseTime {
     out.range = range.clone();
     if range.is_empty() {
         out.screen.clear();
-        return;
+        return PhaseTime::default();
     }
     let groups = range.len().div_ceil(LANES);
     out.screen.resize(groups * LANES, ScreenVertex::default());
@@ -224,11 +225,11 @@ pub fn run<S: Shader>(
             })
         };
     let screen = out.screen.as_chunks_mut::<LANES>().0;
-    if eager {
+    let time = if eager {
         out.on_demand.clear();
         out.var
             .resize(groups, [S::Varyings::from_components(|_| 0.0); LANES]);
-        in_parts(screen, &mut out.var, stage);
+        in_parts(screen, &mut out.var, stage)
     } else {
         out.var.clear();
         out.on_demand.resize_with(groups, OnceLock::new);
@@ -238,10 +239,11 @@ pub fn run<S: Shader>(
                 l.take();
             }
             stage(p, screen, &mut [])
-        });
-    }
+        })
+    };
     // The padding of the last group goes: `screen` holds exactly the range.
     out.screen.truncate(range.len());
+    time
 }
 
 /// Calls `f(p, screen pair, var pair)` for each pair `p` of groups, in contiguous parts laid
@@ -252,7 +254,7 @@ fn in_parts<B: Send>(
     screen: &mut [[ScreenVertex; LANES]],
     var: &mut [B],
     f: impl Fn(usize, &mut [[ScreenVertex; LANES]], &mut [B]) + Sync + Send,
-) {
+) -> PhaseTime {
     debug_assert_eq!(screen.len(), var.len());
     // At most 16 parts per thread, each an even number of groups (whole pairs).
     let per = screen
@@ -271,7 +273,7 @@ fn in_parts<B: Send>(
         for (j, (sp, vp)) in s.chunks_mut(2).zip(v.chunks_mut(2)).enumerate() {
             f(*first + j, sp, vp)
         }
-    });
+    })
 }
 
 /// One or two groups of [`LANES`] vertices through the shader and onto the screen (see
