@@ -5,6 +5,9 @@
 #[cfg(feature = "parallel")]
 use rayon::prelude::*;
 
+// `performance.now()` on wasm, where std's `Instant::now` panics.
+use super::Instant;
+
 /// The time of one or more parallel phases: wall time, and the time the workers spent in
 /// them, summed over the workers (milliseconds). `busy / (threads × wall)` below 1 is time
 /// a worker waited in a phase for the others (a tail, a late wake-up); a `busy` above the
@@ -36,6 +39,7 @@ impl std::ops::AddAssign for PhaseTime {
     }
 }
 
+/// A duration in milliseconds.
 fn ms(t: std::time::Duration) -> f64 {
     t.as_secs_f64() * 1e3
 }
@@ -83,7 +87,7 @@ where
     I: Fn() -> T + Sync + Send,
     F: Fn(&mut T, usize, &mut [A], &mut [B], &mut C) -> R + Sync + Send,
 {
-    let start = std::time::Instant::now();
+    let start = Instant::now();
     let mut homes = Vec::new();
     let work: Vec<ChunkItem<'_, A, B, C>> = a
         .chunks_mut(chunk_a)
@@ -125,7 +129,7 @@ fn shared_out<W, R, T>(
     threads: usize,
     init: impl Fn() -> T + Sync,
     f: impl Fn(&mut T, W) -> R + Sync,
-    start: std::time::Instant,
+    start: Instant,
 ) -> (Vec<R>, PhaseTime)
 where
     W: Send,
@@ -162,7 +166,7 @@ where
                 let Ok(Some(w)) = taken else {
                     unreachable!("each item is taken once, by the worker whose cursor hit it")
                 };
-                began.get_or_insert_with(std::time::Instant::now);
+                began.get_or_insert_with(Instant::now);
                 let t = state.get_or_insert_with(&init);
                 done.push((item, f(t, w)));
             }
@@ -202,7 +206,7 @@ pub fn for_each_mut_local<T: Send, F: Fn(usize, &mut T) + Sync + Send>(
     items: &mut [T],
     f: F,
 ) -> PhaseTime {
-    let start = std::time::Instant::now();
+    let start = Instant::now();
     #[cfg(feature = "parallel")]
     if threads() > 1 && items.len() > 1 {
         let n = items.len();
