@@ -6,11 +6,11 @@
 //!
 //! Columns: each pool's median frame and its vertex, set-up and raster stages (ms), then the
 //! round's 1-thread / 2-thread ratio; last, the median of those ratios. Then where a ratio
-//! below 2 went (`illume::pipeline::DrawStats::busy_ms`, summed over the round's frames): **idle**, the
-//! share of the 2-thread pool's time in the parallel phases that a worker spent waiting for
-//! the other (tails, wake-ups), and **work**, the workers' time in those phases at 2 threads
-//! over the same at 1: above 1.00 the same work ran slower on each thread (caches, memory or a
-//! core shared with the other thread or with other guests). The mesh is drawn in
+//! below 2 went (`illume::pipeline::DrawStats::busy_ms`, summed over the round's frames):
+//! **idle**, the share of the 2-thread pool's time in the parallel phases that a worker spent
+//! waiting for the other (tails, wake-ups), and **work**, the workers' time in those phases at
+//! 2 threads over the same at 1: above 1.00 the same work ran slower on each thread (caches,
+//! memory or a core shared with the other thread or with other guests). The mesh is drawn in
 //! the common scene of `benches/peers` at 1920×1080 (defaults: per-vertex, 9 rounds of 5
 //! frames).
 //!
@@ -24,8 +24,8 @@
 //! `--only 1|2` runs one pool only (for a profiler); `--discard-depth` renders as the
 //! CLI does (`RenderOptions::keep_depth` off); `--json` adds a last line with the same figures
 //! as JSON (`median_ratio`; the rounds' `ratios`, 1- and 2-thread `frame_ms`, core probes,
-//! `idle_2t` and `work_2t_over_1t`; `median_ratio_with_two_cores`), which `benches/peers/run.sh` records beside the CLI's
-//! separate 1- and 2-thread runs.
+//! `idle_2t` and `work_2t_over_1t`; `median_ratio_with_two_cores`), which
+//! `benches/peers/run.sh` records beside the CLI's separate 1- and 2-thread runs.
 //!
 //! ```text
 //! cargo run --release --example alternate -- MESH.obj [flat|gouraud|phong|auto]
