@@ -109,8 +109,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for k in 0..rounds {
         let before = core_probe(&pools);
         let mut med = [0.0; 2];
-        // Per pool: the workers' time and the wall time in the parallel phases.
-        let mut busy = [[f64::NAN; 2]; 2];
+        // Per pool, summed over the round's frames: the workers' time and the wall time in
+        // the parallel phases.
+        let mut busy = [f64::NAN; 2];
+        let mut wall = [f64::NAN; 2];
         let mut line = format!("{k:5}");
         for (i, (p, r)) in pools.iter().zip(&mut renderers).enumerate() {
             if only.is_some_and(|t| t != i + 1) {
@@ -119,10 +121,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
             let f = p.install(|| r.timed_frames(0, frames));
             med[i] = stage(&f, |s| s.frame_ms);
-            busy[i] = [
-                f.iter().map(|s| s.draw.busy_ms).sum(),
-                f.iter().map(|s| s.draw.phase_ms).sum(),
-            ];
+            busy[i] = f.iter().map(|s| s.draw.busy_ms).sum();
+            wall[i] = f.iter().map(|s| s.draw.phase_ms).sum();
             line += &format!(
                 "  {:7.2} ({:6.2} {:6.2} {:6.2})",
                 med[i],
@@ -132,8 +132,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             );
         }
         let after = core_probe(&pools);
-        let idle = 1.0 - busy[1][0] / (2.0 * busy[1][1]);
-        let work = busy[1][0] / busy[0][0];
+        let idle = 1.0 - busy[1] / (2.0 * wall[1]);
+        let work = busy[1] / busy[0];
         ratios.push(med[0] / med[1]);
         rows.push(med);
         probes.push([before, after]);

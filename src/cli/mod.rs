@@ -128,8 +128,9 @@ struct RenderArgs {
     frames: usize,
     /// Print one JSON line: median and fastest frame time, the median frame's stage
     /// breakdown (and `phase_ms` / `busy_ms`: the wall time of its parallel phases and the
-    /// workers' time in them, summed over the threads), the counters (triangles, fragments, pixels shaded), the peak RSS before
-    /// the PNG encode, and every timed frame's time in render order (`frames_ms`).
+    /// workers' time in them, summed over the threads), the counters (triangles, fragments,
+    /// pixels shaded), the peak RSS before the PNG encode, and every timed frame's time in
+    /// render order (`frames_ms`).
     #[arg(long)]
     stats: bool,
 }

@@ -8,8 +8,8 @@ use rayon::prelude::*;
 // `performance.now()` on wasm, where std's `Instant::now` panics.
 use super::Instant;
 
-/// The time of one or more parallel phases: wall time, and the time the workers spent in
-/// them, summed over the workers (milliseconds). `busy / (threads × wall)` below 1 is time
+/// The time of a parallel phase: wall time, and the time the workers spent in it, summed
+/// over the workers (milliseconds). `busy / (threads × wall)` below 1 is time
 /// a worker waited in a phase for the others (a tail, a late wake-up); a `busy` above the
 /// one-thread run's time is the same work running slower on each thread (shared caches,
 /// memory, a core shared with other work), which no scheduling can win back.
@@ -29,13 +29,6 @@ impl PhaseTime {
             wall_ms: ms,
             busy_ms: ms,
         }
-    }
-}
-
-impl std::ops::AddAssign for PhaseTime {
-    fn add_assign(&mut self, o: Self) {
-        self.wall_ms += o.wall_ms;
-        self.busy_ms += o.busy_ms;
     }
 }
 
