@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use illume::render::Renderer;
+use illume::Renderer;
 use illume::{Frequency, RenderOptions, Scene};
 
 fn bunny(c: &mut Criterion) {

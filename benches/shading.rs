@@ -1,18 +1,19 @@
 //! What each reflection model and light type costs per evaluation of the shading equation
-//! (`illume::illumination::shade`), the unit of work of every frequency: per face, per vertex
+//! (`illume::internals::illumination::shade`), the unit of work of every frequency: per face, per vertex
 //! or per fragment. A scene pays only for what it holds — a Lambert material skips the
 //! specular term, a scene without area lights never runs their code — and these numbers show
 //! by how much. The second group runs the same points through the 8-lane batch path
-//! ([`illume::shading::BatchPlan`]) for the models and lights it covers.
+//! ([`illume::internals::shading::BatchPlan`]) for the models and lights it covers.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use glam::Vec3;
 use illume::brdf::{CookTorrance, Fresnel, Reflection};
-use illume::illumination::shade;
+use illume::internals::illumination::shade;
+use illume::internals::shading::{BatchPlan, BatchRun};
 use illume::light::{
     AreaLight, AreaShape, Attenuation, Cone, DirectionalLight, PointLight, SpotLight,
 };
-use illume::shading::{BatchPlan, BatchRun, LANES};
+use illume::raster::LANES;
 use illume::{Camera, Light, Lighting, Material};
 
 fn materials() -> Vec<(&'static str, Material)> {

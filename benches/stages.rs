@@ -6,11 +6,11 @@
 use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use illume::pipeline::bin::{bin, Bins};
-use illume::pipeline::setup::{setup_projected, CullMode, Setup};
-use illume::pipeline::{raster, vertex, Framebuffer, RasterState, TileTarget, TILE};
-use illume::shading::{PhongShader, SurfaceInputs};
-use illume::simd;
+use illume::internals::pipeline::bin::{bin, Bins};
+use illume::internals::pipeline::setup::{setup_projected, CullMode, Setup};
+use illume::internals::pipeline::{raster, vertex, Framebuffer, RasterState, TileTarget, TILE};
+use illume::internals::shading::{PerFragmentShader, SurfaceInputs};
+use illume::internals::simd;
 use illume::Scene;
 
 fn stages(c: &mut Criterion) {
@@ -19,7 +19,7 @@ fn stages(c: &mut Criterion) {
     let mesh = &scene.objects[0].mesh;
     let vp = scene.camera.projection(w as f32 / h as f32) * scene.camera.view();
     let inputs = SurfaceInputs::new(mesh, &scene.objects[0].material, &scene, vp);
-    let shader = PhongShader::new(inputs);
+    let shader = PerFragmentShader::new(inputs);
     let n = mesh.positions.len();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
@@ -73,7 +73,7 @@ fn stages(c: &mut Criterion) {
     // One tile's triangles, rasterized and resolved with the instruction set `draw` uses.
     struct Tile<'a, S: illume::Shader> {
         shader: &'a S,
-        tris: &'a [illume::pipeline::setup::Triangle<S::Varyings, S::Face>],
+        tris: &'a [illume::internals::pipeline::setup::Triangle<S::Varyings, S::Face>],
         list: &'a [u32],
         target: TileTarget<'a>,
         state: &'a RasterState,

@@ -6,7 +6,7 @@
 //!
 //! Columns: each pool's median frame and its vertex, set-up and raster stages (ms), then the
 //! round's 1-thread / 2-thread ratio; last, the median of those ratios. Then where a ratio
-//! below 2 went (`illume::pipeline::DrawStats::busy_ms`, summed over the round's frames):
+//! below 2 went (`illume::internals::pipeline::DrawStats::busy_ms`, summed over the round's frames):
 //! **idle**, the share of the 2-thread pool's time in the parallel phases that a worker spent
 //! waiting for the other (tails, wake-ups), and **work**, the workers' time in those phases at
 //! 2 threads over the same at 1: above 1.00 the same work ran slower on each thread (caches,
@@ -67,7 +67,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mesh = args
         .next()
         .ok_or("usage: alternate MESH.obj [mode] [--rounds R] [--frames F]")?;
-    let (mut mode, mut rounds, mut frames) = (Frequency::Gouraud, 9usize, 5usize);
+    let (mut mode, mut rounds, mut frames) = (Frequency::Vertex, 9usize, 5usize);
     let (mut only, mut keep_depth, mut json) = (None, true, false);
     while let Some(a) = args.next() {
         match a.as_str() {

@@ -12,7 +12,7 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use illume::scene::primitives::uv_sphere;
+use illume::internals::scene::primitives::uv_sphere;
 use illume::{Frequency, Material, Object, RenderOptions, Renderer, Scene};
 use plotters::prelude::*;
 
@@ -80,8 +80,8 @@ fn chart(
         x_of,
         x_label,
     )?;
-    let bytes = illume::output::encode_png(760, 480, &buf, &png)?;
-    illume::output::write_atomic(&png, &bytes)?;
+    let bytes = illume::internals::output::encode_png(760, 480, &buf, &png)?;
+    illume::internals::output::write_atomic(&png, &bytes)?;
     Ok(notes)
 }
 
@@ -127,10 +127,10 @@ where
         .draw()?;
     let mut notes = Vec::new();
     let series = [
-        (Frequency::Gouraud, 1, RGBColor(31, 119, 180)),
-        (Frequency::Gouraud, 2, RGBColor(120, 180, 230)),
-        (Frequency::Phong, 1, RGBColor(214, 39, 40)),
-        (Frequency::Phong, 2, RGBColor(240, 140, 140)),
+        (Frequency::Vertex, 1, RGBColor(31, 119, 180)),
+        (Frequency::Vertex, 2, RGBColor(120, 180, 230)),
+        (Frequency::Fragment, 1, RGBColor(214, 39, 40)),
+        (Frequency::Fragment, 2, RGBColor(240, 140, 140)),
     ];
     for (mode, threads, col) in series {
         let pts: Vec<(f64, f64)> = sel
@@ -188,7 +188,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     }
     std::fs::create_dir_all(&out)?;
-    illume::sweep::chart::register_font();
+    illume::internals::sweep::chart::register_font();
     let tess: &[u32] = if quick {
         &[16, 64, 256]
     } else {
@@ -222,7 +222,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .build()?;
         for &stacks in tess {
             let (scene, tris) = scene_of(stacks);
-            for mode in [Frequency::Gouraud, Frequency::Phong] {
+            for mode in [Frequency::Vertex, Frequency::Fragment] {
                 let (ms, fragments) = pool.install(|| median_ms(&scene, 1920, 1080, mode, frames));
                 eprintln!(
                     "triangles {tris:>9} {:<7} {threads} thr {ms:8.2} ms",
@@ -244,7 +244,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let stacks = 256;
         let (scene, tris) = scene_of(stacks);
         for &(w, h) in sizes {
-            for mode in [Frequency::Gouraud, Frequency::Phong] {
+            for mode in [Frequency::Vertex, Frequency::Fragment] {
                 let (ms, fragments) = pool.install(|| median_ms(&scene, w, h, mode, frames));
                 eprintln!(
                     "pixels {:>10} {:<7} {threads} thr {ms:8.2} ms",

@@ -6,8 +6,8 @@
 //! ```
 
 use glam::{Mat4, Vec3};
+use illume::internals::scene::primitives::uv_sphere;
 use illume::light::{Attenuation, PointLight};
-use illume::scene::primitives::uv_sphere;
 use illume::{Camera, Frequency, Light, Lighting, Material, Object, RenderOptions, Scene};
 
 fn main() -> Result<(), illume::Error> {
@@ -41,8 +41,8 @@ fn main() -> Result<(), illume::Error> {
         },
         background: Vec3::splat(0.02),
         objects,
-        cull: illume::pipeline::CullMode::Back,
-        shading: Frequency::Phong,
+        cull: illume::internals::pipeline::CullMode::Back,
+        shading: Frequency::Fragment,
         size: None,
     };
     let image = illume::render(

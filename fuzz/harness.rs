@@ -8,7 +8,7 @@
 use std::path::Path;
 
 use glam::{Vec3, Vec4};
-use illume::pipeline::{draw, Blend, CullMode, Framebuffer, RasterState};
+use illume::raster::{draw, Blend, CullMode, DrawBuffers, DrawCall, Framebuffer, RasterState};
 use illume::{Frequency, RenderOptions, Scene, Shader};
 
 /// Separates the OBJ text from the bytes every `mtllib` resolves to.
@@ -25,10 +25,11 @@ pub fn obj(data: &[u8]) {
         None => (data, None),
     };
     let flat = data.first().is_some_and(|b| b & 1 == 1);
-    let loaded = illume::scene::obj::load_obj_bytes(Path::new("fuzz.obj"), obj, flat, |_| {
-        mtl.map(<[u8]>::to_vec)
-            .ok_or_else(|| "no MTL in this input".to_string())
-    });
+    let loaded =
+        illume::internals::scene::obj::load_obj_bytes(Path::new("fuzz.obj"), obj, flat, |_| {
+            mtl.map(<[u8]>::to_vec)
+                .ok_or_else(|| "no MTL in this input".to_string())
+        });
     let Ok(objects) = loaded else { return };
     let Ok(scene) = Scene::around(objects) else {
         return;
@@ -127,7 +128,12 @@ pub fn triangles(data: &[u8], force_count: bool) {
     };
     let mut fb = Framebuffer::new(w, h).unwrap();
     let shader = Probe { clip: &clip, count };
-    let stats = draw(&mut fb, &shader, clip.len(), &indices, &state);
+    let stats = draw(
+        &mut DrawBuffers::new(),
+        &mut fb,
+        &shader,
+        &DrawCall::new(clip.len(), &indices).with_state(state),
+    );
     assert_eq!(stats.triangles_in, indices.len() as u64);
     assert!(stats.culled <= stats.triangles_in);
     assert!(stats.fragments_shaded <= stats.triangles_in * (w * h) as u64);

@@ -13,14 +13,11 @@
 //! or `ks·(N·L)·ρs` (Cook–Torrance), see [`crate::brdf`]. Area lights replace the
 //! diffuse sum by the exact Lambert polygon formula `kd·radiance·Φ` and estimate the
 //! specular term with deterministic stratified samples, see [`crate::light::AreaLight`].
-//!
-//! This module also holds the small serde and validation helpers that
-//! [`crate::light`] and [`crate::brdf`] share.
 
 use glam::Vec3;
-use serde::de::{self, Deserialize, Deserializer, SeqAccess, Visitor};
 
 use crate::brdf::{Material, Reflection};
+use crate::check::unit_or_zero;
 use crate::light::{Light, Lighting};
 
 /// Shades surface point `p` with normal `n` seen from unit direction `v` (toward the
@@ -79,17 +76,6 @@ pub fn light_contribution(material: &Material, light: &Light, p: Vec3, n: Vec3, 
     }
 }
 
-/// `v` if it is already unit length (the common case: callers pass normalised vectors), else
-/// `v` normalised, or zero. Skips a square root and a division per call on the hot path.
-#[inline]
-pub(crate) fn unit_or_zero(v: Vec3) -> Vec3 {
-    if (v.length_squared() - 1.0).abs() <= 1e-6 {
-        v
-    } else {
-        v.try_normalize().unwrap_or(Vec3::ZERO)
-    }
-}
-
 /// Makes a colour safe to store: NaN → 0, negative → 0, +inf → `f32::MAX`.
 pub fn sanitize(c: Vec3) -> Vec3 {
     let f = |x: f32| {
@@ -100,120 +86,6 @@ pub fn sanitize(c: Vec3) -> Vec3 {
         }
     };
     Vec3::new(f(c.x), f(c.y), f(c.z))
-}
-
-// ---------------------------------------------------------------------------
-// Shared serde helper: a colour given as a grey number or an [r, g, b] array.
-// ---------------------------------------------------------------------------
-
-/// A colour in a scene file: either one number (grey) or an `[r, g, b]` array.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct Colour(pub(crate) Vec3);
-
-impl<'de> Deserialize<'de> for Colour {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        d.deserialize_any(ColourVisitor)
-    }
-}
-
-struct ColourVisitor;
-
-impl<'de> Visitor<'de> for ColourVisitor {
-    type Value = Colour;
-
-    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-        f.write_str("a number (grey) or an [r, g, b] array")
-    }
-
-    fn visit_f64<E: de::Error>(self, x: f64) -> Result<Colour, E> {
-        Ok(Colour(Vec3::splat(x as f32)))
-    }
-
-    fn visit_i64<E: de::Error>(self, x: i64) -> Result<Colour, E> {
-        Ok(Colour(Vec3::splat(x as f32)))
-    }
-
-    fn visit_u64<E: de::Error>(self, x: u64) -> Result<Colour, E> {
-        Ok(Colour(Vec3::splat(x as f32)))
-    }
-
-    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Colour, A::Error> {
-        let mut c = [0.0f32; 3];
-        for (i, slot) in c.iter_mut().enumerate() {
-            *slot = seq
-                .next_element()?
-                .ok_or_else(|| de::Error::invalid_length(i, &self))?;
-        }
-        if seq.next_element::<de::IgnoredAny>()?.is_some() {
-            return Err(de::Error::invalid_length(4, &self));
-        }
-        Ok(Colour(Vec3::from_array(c)))
-    }
-}
-
-// ---------------------------------------------------------------------------
-// Shared validation helpers. Messages look like "exponent: must be >= 0, got -1".
-// ---------------------------------------------------------------------------
-
-/// `field: must be finite, got NaN` unless `x` is finite.
-pub(crate) fn check_finite(field: &str, x: f32) -> Result<(), String> {
-    if x.is_finite() {
-        Ok(())
-    } else {
-        Err(format!("{field}: must be finite, got {x}"))
-    }
-}
-
-/// Finite and `>= 0`.
-pub(crate) fn check_nonneg(field: &str, x: f32) -> Result<(), String> {
-    check_finite(field, x)?;
-    if x >= 0.0 {
-        Ok(())
-    } else {
-        Err(format!("{field}: must be >= 0, got {x}"))
-    }
-}
-
-/// Finite and `> 0`.
-pub(crate) fn check_positive(field: &str, x: f32) -> Result<(), String> {
-    check_finite(field, x)?;
-    if x > 0.0 {
-        Ok(())
-    } else {
-        Err(format!("{field}: must be > 0, got {x}"))
-    }
-}
-
-/// Every channel finite and `>= 0`.
-pub(crate) fn check_colour(field: &str, c: Vec3) -> Result<(), String> {
-    for x in c.to_array() {
-        check_nonneg(field, x)?;
-    }
-    Ok(())
-}
-
-/// Every component finite.
-pub(crate) fn check_point(field: &str, p: Vec3) -> Result<(), String> {
-    if p.is_finite() {
-        Ok(())
-    } else {
-        Err(format!("{field}: must be finite, got {}", fmt_vec(p)))
-    }
-}
-
-/// Finite and of non-zero length.
-pub(crate) fn check_direction(field: &str, d: Vec3) -> Result<(), String> {
-    check_point(field, d)?;
-    if d.length_squared() > 0.0 && d.length_squared().is_finite() {
-        Ok(())
-    } else {
-        Err(format!("{field}: must be non-zero, got {}", fmt_vec(d)))
-    }
-}
-
-/// `[x, y, z]` with `f32` Display formatting.
-pub(crate) fn fmt_vec(v: Vec3) -> String {
-    format!("[{}, {}, {}]", v.x, v.y, v.z)
 }
 
 #[cfg(test)]
@@ -552,20 +424,5 @@ mod tests {
     fn sanitize_clamps() {
         let c = sanitize(Vec3::new(f32::NAN, f32::INFINITY, -1.0));
         assert_eq!(c, Vec3::new(0.0, f32::MAX, 0.0));
-    }
-
-    #[test]
-    fn messages_name_the_field() {
-        assert_eq!(
-            check_nonneg("exponent", -1.0).unwrap_err(),
-            "exponent: must be >= 0, got -1"
-        );
-        assert_eq!(
-            check_direction("axis", Vec3::ZERO).unwrap_err(),
-            "axis: must be non-zero, got [0, 0, 0]"
-        );
-        assert!(check_colour("intensity", Vec3::new(1.0, f32::NAN, 0.0))
-            .unwrap_err()
-            .starts_with("intensity: must be finite"));
     }
 }

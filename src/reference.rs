@@ -132,7 +132,7 @@ pub fn render(scene: &Scene, surfaces: &[Surface], width: u32, height: u32) -> R
             (inv, Mat3::from_mat4(inv).transpose())
         })
         .collect();
-    let rows = crate::pipeline::par::map(height as usize, |y| {
+    let rows = crate::par::map(height as usize, |y| {
         let mut row = Vec::with_capacity(width as usize);
         for x in 0..width {
             let (o, d) = pixel_ray(&scene.camera, width, height, x, y as u32);

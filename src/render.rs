@@ -6,15 +6,15 @@ use glam::Mat4;
 use serde::Serialize;
 
 use crate::brdf::{Material, ModelKind};
+use crate::clock::Instant;
 use crate::error::Result;
 use crate::output::Image;
 use crate::pipeline::{
-    draw_culled, ClusterCones, DrawBuffers, DrawStats, Framebuffer, IndexRanges, Instant,
-    RasterState,
+    draw, ClusterCones, DrawBuffers, DrawCall, DrawStats, Framebuffer, IndexRanges, RasterState,
 };
-use crate::scene::{Mesh, Scene};
+use crate::scene::{Frequency, Mesh, Scene};
 use crate::shading::{
-    prefers_fragments, AutoShader, FlatShader, Frequency, GouraudShader, PhongShader, SurfaceInputs,
+    prefers_fragments, AutoShader, PerFaceShader, PerFragmentShader, PerVertexShader, SurfaceInputs,
 };
 
 /// Size and overrides for a render.
@@ -71,19 +71,25 @@ impl FrameStats {
     }
 }
 
+/// What one object draws with, prepared once for every frame.
+struct ObjectDraw {
+    /// World-space mesh; an object already in world space shares its mesh, uncopied.
+    mesh: Arc<Mesh>,
+    frequency: Frequency,
+    /// The object's material, with the reflection override applied.
+    material: Material,
+    /// The mesh's segment vertex ranges ([`IndexRanges`]).
+    ranges: IndexRanges,
+    /// The mesh's cluster cones ([`ClusterCones`]).
+    cones: ClusterCones,
+}
+
 /// A scene prepared for repeated frames: world-space meshes and a framebuffer.
 pub struct Renderer<'s> {
     scene: &'s Scene,
-    /// World-space meshes; an object already in world space shares its mesh, uncopied.
-    world: Vec<Arc<Mesh>>,
-    frequencies: Vec<Frequency>,
-    materials: Vec<Material>,
+    objects: Vec<ObjectDraw>,
     fb: Framebuffer,
     buffers: DrawBuffers,
-    /// Each world mesh's segment vertex ranges, computed once ([`IndexRanges`]).
-    ranges: Vec<IndexRanges>,
-    /// Each world mesh's cluster cones, computed once ([`ClusterCones`]).
-    cones: Vec<ClusterCones>,
     view_proj: Mat4,
     max_error: f32,
     keep_depth: bool,
@@ -97,45 +103,30 @@ impl<'s> Renderer<'s> {
         let fb = Framebuffer::new(opts.width, opts.height)?;
         let aspect = opts.width as f32 / opts.height as f32;
         let view_proj = scene.camera.projection(aspect) * scene.camera.view();
-        let world: Vec<Arc<Mesh>> = scene
+        let objects = scene
             .objects
             .iter()
             .map(|o| {
-                if o.transform == Mat4::IDENTITY {
+                let mesh = if o.transform == Mat4::IDENTITY {
                     o.mesh.clone()
                 } else {
                     Arc::new(o.mesh.transformed(o.transform))
+                };
+                ObjectDraw {
+                    ranges: IndexRanges::new(mesh.positions.len(), &mesh.indices),
+                    cones: ClusterCones::new(&mesh.positions, &mesh.indices),
+                    frequency: opts.shading.or(o.shading).unwrap_or(scene.shading),
+                    material: match opts.reflection {
+                        Some(k) => o.material.with_model(k),
+                        None => o.material.clone(),
+                    },
+                    mesh,
                 }
             })
             .collect();
-        let frequencies = scene
-            .objects
-            .iter()
-            .map(|o| opts.shading.or(o.shading).unwrap_or(scene.shading))
-            .collect();
-        let materials = scene
-            .objects
-            .iter()
-            .map(|o| match opts.reflection {
-                Some(k) => o.material.with_model(k),
-                None => o.material.clone(),
-            })
-            .collect();
-        let ranges = world
-            .iter()
-            .map(|m| IndexRanges::new(m.positions.len(), &m.indices))
-            .collect();
-        let cones = world
-            .iter()
-            .map(|m| ClusterCones::new(&m.positions, &m.indices))
-            .collect();
         Ok(Renderer {
             scene,
-            ranges,
-            cones,
-            world,
-            frequencies,
-            materials,
+            objects,
             fb,
             buffers: DrawBuffers::new(),
             view_proj,
@@ -171,92 +162,50 @@ impl<'s> Renderer<'s> {
         let t0 = Instant::now();
         self.fb.clear(self.scene.background);
         let t1 = Instant::now();
-        let last = self.world.len().saturating_sub(1);
+        let last = self.objects.len().saturating_sub(1);
         let mut stats = FrameStats {
             clear_ms: (t1 - t0).as_secs_f64() * 1e3,
             ..Default::default()
         };
         let viewer = self.scene.camera.viewer();
-        for (i, ((((material, mesh), &freq), ranges), cones)) in self
-            .materials
-            .iter()
-            .zip(&self.world)
-            .zip(&self.frequencies)
-            .zip(&self.ranges)
-            .zip(&self.cones)
-            .enumerate()
-        {
+        let (w, h) = (self.fb.width(), self.fb.height());
+        for (i, obj) in self.objects.iter().enumerate() {
+            let mesh = &obj.mesh;
             // Only the frame's last draw may drop its depth: the others' is tested against.
             let state = RasterState {
                 cull: self.scene.cull,
                 keep_depth: self.keep_depth || i < last,
                 ..Default::default()
             };
-            let inputs = SurfaceInputs::new(mesh, material, self.scene, self.view_proj);
-            let s = match freq {
-                Frequency::Flat => draw_culled(
-                    &mut self.buffers,
-                    &mut self.fb,
-                    &FlatShader(inputs),
-                    ranges,
-                    cones,
-                    viewer,
-                    &mesh.indices,
-                    &state,
-                ),
-                Frequency::Gouraud => draw_culled(
-                    &mut self.buffers,
-                    &mut self.fb,
-                    &GouraudShader::new(inputs),
-                    ranges,
-                    cones,
-                    viewer,
-                    &mesh.indices,
-                    &state,
-                ),
-                Frequency::Phong => draw_culled(
-                    &mut self.buffers,
-                    &mut self.fb,
-                    &PhongShader::new(inputs),
-                    ranges,
-                    cones,
-                    viewer,
-                    &mesh.indices,
-                    &state,
-                ),
+            let call = DrawCall::new(mesh.positions.len(), &mesh.indices)
+                .with_state(state)
+                .with_ranges(&obj.ranges)
+                .with_clusters(&obj.cones, viewer);
+            let inputs = SurfaceInputs::new(mesh, &obj.material, self.scene, self.view_proj);
+            let (buffers, fb) = (&mut self.buffers, &mut self.fb);
+            let s = match obj.frequency {
+                Frequency::Face => draw(buffers, fb, &PerFaceShader(inputs), &call),
+                Frequency::Vertex => draw(buffers, fb, &PerVertexShader::new(inputs), &call),
+                Frequency::Fragment => draw(buffers, fb, &PerFragmentShader::new(inputs), &call),
                 Frequency::Auto => {
-                    let (w, h) = (self.fb.width(), self.fb.height());
-                    let tris = mesh.indices.len();
-                    let phong = PhongShader::new(inputs);
+                    let fragment = PerFragmentShader::new(inputs);
                     // With the batch path (Lambert/Phong/Blinn–Phong under directional and
                     // point lights) shading every pixel costs about what rasterizing it does,
                     // less than auto's per-triangle estimate: the most accurate frequency is
-                    // also the cheapest (measured in README, "Speed against accuracy").
-                    if phong.is_batched()
-                        || prefers_fragments(&mesh.positions, tris, self.view_proj, w, h)
-                    {
-                        draw_culled(
-                            &mut self.buffers,
-                            &mut self.fb,
-                            &phong,
-                            ranges,
-                            cones,
-                            viewer,
-                            &mesh.indices,
-                            &state,
+                    // then also the cheapest (the sweep's auto and phong columns).
+                    if fragment.is_batched()
+                        || prefers_fragments(
+                            &mesh.positions,
+                            mesh.indices.len(),
+                            self.view_proj,
+                            w,
+                            h,
                         )
+                    {
+                        draw(buffers, fb, &fragment, &call)
                     } else {
                         let shader = AutoShader::new(inputs, self.max_error, w, h);
-                        draw_culled(
-                            &mut self.buffers,
-                            &mut self.fb,
-                            &shader,
-                            ranges,
-                            cones,
-                            viewer,
-                            &mesh.indices,
-                            &state,
-                        )
+                        draw(buffers, fb, &shader, &call)
                     }
                 }
             };

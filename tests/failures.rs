@@ -3,12 +3,12 @@
 
 use glam::{Mat4, Vec3, Vec4};
 use illume::brdf::{CookTorrance, Reflection};
+use illume::internals::metrics::{compare, ErrorStats};
+use illume::internals::scene::primitives;
 use illume::light::{Attenuation, Cone, DirectionalLight, PointLight, SpotLight};
-use illume::metrics::{compare, ErrorStats};
 use illume::reference::{self, Shape, Surface};
-use illume::render::Renderer;
-use illume::scene::primitives;
-use illume::shading::Shader;
+use illume::Renderer;
+use illume::Shader;
 use illume::{Camera, Frequency, Light, Lighting, Material, Object, RenderOptions, Scene};
 
 const N: u32 = 128;
@@ -29,8 +29,8 @@ fn scene(
         },
         background: Vec3::ZERO,
         objects: vec![Object::new("o", mesh, material.clone()).with_transform(transform)],
-        cull: illume::pipeline::CullMode::Back,
-        shading: Frequency::Phong,
+        cull: illume::internals::pipeline::CullMode::Back,
+        shading: Frequency::Fragment,
         size: None,
     };
     (
@@ -88,8 +88,8 @@ fn gouraud_misses_a_highlight_inside_large_triangles() {
         vec![light],
         above_plane(),
     );
-    let g = error(&s, &surf, Frequency::Gouraud);
-    let p = error(&s, &surf, Frequency::Phong);
+    let g = error(&s, &surf, Frequency::Vertex);
+    let p = error(&s, &surf, Frequency::Fragment);
     println!(
         "highlight on a 1-cell plane: gouraud max {:.4} rmse {:.4}; phong max {:.2e}",
         g.max_abs, g.rmse, p.max_abs
@@ -128,8 +128,8 @@ fn gouraud_misses_a_spot_cone_inside_large_triangles() {
             vec![spot.clone()],
             above_plane(),
         );
-        let g = error(&s, &surf, Frequency::Gouraud);
-        let p = error(&s, &surf, Frequency::Phong);
+        let g = error(&s, &surf, Frequency::Vertex);
+        let p = error(&s, &surf, Frequency::Fragment);
         let a = error(&s, &surf, Frequency::Auto);
         // A hard cutoff: a pixel centre a hair's breadth from the edge may fall on the other
         // side in one of the two renderers, so the measure is RMSE and the share of pixels
@@ -164,9 +164,9 @@ fn faceting_and_mach_bands_shrink_with_tessellation() {
             vec![light.clone()],
             cam,
         );
-        let f = error(&s, &surf, Frequency::Flat);
-        let g = error(&s, &surf, Frequency::Gouraud);
-        let p = error(&s, &surf, Frequency::Phong);
+        let f = error(&s, &surf, Frequency::Face);
+        let g = error(&s, &surf, Frequency::Vertex);
+        let p = error(&s, &surf, Frequency::Fragment);
         println!(
             "| {stacks} | {:.2e} | {:.2e} | {:.2e} | {:.2} |",
             f.rmse,
@@ -250,12 +250,12 @@ fn unnormalised_interpolated_normals_darken_between_vertices() {
             l,
             normalize,
         };
-        illume::pipeline::draw(
+        illume::raster::draw(
+            &mut illume::raster::DrawBuffers::new(),
             &mut fb,
             &sh,
-            mesh.positions.len(),
-            &mesh.indices,
-            &Default::default(),
+            &illume::raster::DrawCall::new(mesh.positions.len(), &mesh.indices)
+                .with_state(Default::default()),
         );
         let img = illume::Image {
             width: N,
@@ -316,9 +316,9 @@ fn extremes_stay_finite_and_bounded() {
     ];
     for m in materials {
         for f in [
-            Frequency::Flat,
-            Frequency::Gouraud,
-            Frequency::Phong,
+            Frequency::Face,
+            Frequency::Vertex,
+            Frequency::Fragment,
             Frequency::Auto,
         ] {
             let (s, surf) = scene(
@@ -347,7 +347,7 @@ fn extremes_stay_finite_and_bounded() {
         vec![light.clone()],
         cam,
     );
-    let e = error(&s, &surf, Frequency::Phong);
+    let e = error(&s, &surf, Frequency::Fragment);
     assert!(e.rmse < 5e-3, "sub-pixel triangles: {e:?}");
     // A huge plane crossing the near plane, seen from just above it.
     let cam = Camera::perspective(
@@ -366,7 +366,7 @@ fn extremes_stay_finite_and_bounded() {
         vec![light],
         cam,
     );
-    let e = error(&s, &surf, Frequency::Phong);
+    let e = error(&s, &surf, Frequency::Fragment);
     assert!(
         e.rmse < 1e-2 && e.pixels > (N * N / 3) as u64,
         "huge plane: {e:?}"

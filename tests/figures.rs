@@ -8,7 +8,7 @@
 //! `ILLUME_BLESS=1 cargo test --release --test integration figures::`.
 
 use glam::Vec3;
-use illume::figures::{self, PanelScene};
+use illume::internals::figures::{self, PanelScene};
 use illume::{Frequency, RenderOptions};
 
 use crate::common::Scratch;
@@ -128,8 +128,8 @@ fn phong_grid_matches_eq_16_14() {
 #[test]
 fn gouraud_loses_the_cone_that_phong_keeps() {
     // 16.15 (e): the cone's footprint lies inside two big floor triangles.
-    let fine = &figures::fig16_15(Frequency::Phong, 48)[4];
-    let coarse = &figures::fig16_15(Frequency::Gouraud, 2)[4];
+    let fine = &figures::fig16_15(Frequency::Fragment, 48)[4];
+    let coarse = &figures::fig16_15(Frequency::Vertex, 2)[4];
     let (a, b) = (render(fine, 128), render(coarse, 128));
     // Mean absolute difference over the image: the spot disk is where they disagree.
     let diff: f32 = a

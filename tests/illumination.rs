@@ -8,11 +8,11 @@
 
 use glam::{Mat4, Vec3};
 use illume::brdf::{CookTorrance, Fresnel, Reflection};
+use illume::internals::scene::{primitives, Projection};
 use illume::light::{
     AreaLight, AreaShape, Attenuation, Cone, DirectionalLight, FlapFrame, Flaps, PointLight,
     SpotLight,
 };
-use illume::scene::{primitives, Projection};
 use illume::{Camera, Frequency, Image, Light, Lighting, Material, Object, RenderOptions, Scene};
 
 const N: u32 = 64;
@@ -41,7 +41,7 @@ fn render(material: Material, lighting: Lighting, freq: Frequency, tess: u32) ->
         lighting,
         background: Vec3::ZERO,
         objects: vec![plane],
-        cull: illume::pipeline::CullMode::Back,
+        cull: illume::internals::pipeline::CullMode::Back,
         shading: freq,
         size: None,
     };
@@ -137,7 +137,7 @@ fn warn_spot_falloff_cone_and_flaps() {
                 ambient: ia,
                 lights: vec![Light::Spot(s.clone())],
             },
-            Frequency::Phong,
+            Frequency::Fragment,
             1,
         );
         for (px, py) in [(32, 32), (40, 30), (50, 50), (10, 55)] {
@@ -161,7 +161,7 @@ fn warn_spot_falloff_cone_and_flaps() {
             ambient: ia,
             lights: vec![Light::Spot(s.clone())],
         },
-        Frequency::Phong,
+        Frequency::Fragment,
         1,
     );
     let (mut inside, mut outside) = (0, 0);
@@ -215,7 +215,7 @@ fn warn_spot_falloff_cone_and_flaps() {
             ambient: ia,
             lights: vec![Light::Spot(s.clone())],
         },
-        Frequency::Phong,
+        Frequency::Fragment,
         1,
     );
     for py in 0..N {
@@ -281,7 +281,7 @@ fn point_light_attenuation_at_known_distances() {
                 ambient: Vec3::ZERO,
                 lights: vec![Light::Point(light)],
             },
-            Frequency::Phong,
+            Frequency::Fragment,
             1,
         );
         for (px, py) in [(32, 32), (40, 32), (60, 10)] {
@@ -330,7 +330,7 @@ fn square_area_light_on_its_axis_matches_the_form_factor() {
             ambient: Vec3::ZERO,
             lights: vec![Light::Area(light)],
         },
-        Frequency::Phong,
+        Frequency::Fragment,
         1,
     );
     let x = (s / h) as f64;
@@ -369,8 +369,8 @@ fn one_and_two_sided_lighting() {
         two_sided: true,
         ..one.clone()
     };
-    let a = render(one, lighting.clone(), Frequency::Phong, 1);
-    let b = render(two, lighting, Frequency::Phong, 1);
+    let a = render(one, lighting.clone(), Frequency::Fragment, 1);
+    let b = render(two, lighting, Frequency::Fragment, 1);
     report(
         "one-sided, light below",
         20,
@@ -414,7 +414,7 @@ fn cook_torrance_at_normal_incidence() {
             intensity: Vec3::ONE,
         })],
     };
-    let img = render(mat, lighting, Frequency::Phong, 1);
+    let img = render(mat, lighting, Frequency::Fragment, 1);
     let pi = std::f32::consts::PI;
     let want = ka + kd + ks * 0.04 / (pi * pi * m * m);
     report(
@@ -449,8 +449,8 @@ fn gouraud_loses_a_spot_light_inside_a_large_triangle() {
         ambient: ia,
         lights: vec![Light::Spot(s.clone())],
     };
-    let g = render(m.clone(), lighting.clone(), Frequency::Gouraud, 1);
-    let p = render(m, lighting, Frequency::Phong, 1);
+    let g = render(m.clone(), lighting.clone(), Frequency::Vertex, 1);
+    let p = render(m, lighting, Frequency::Fragment, 1);
     report(
         "spot δ=10° centre, gouraud (lost)",
         32,

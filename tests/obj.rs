@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use glam::Vec3;
-use illume::scene::obj::load_obj_file;
+use illume::internals::scene::obj::load_obj_file;
 use illume::Reflection;
 
 use crate::common::Scratch;
@@ -163,7 +163,7 @@ fn bad_files_name_file_and_line() {
 /// order in both).
 #[test]
 fn scattered_faces_load_reordered_and_render_the_same() {
-    use illume::scene::{primitives::uv_sphere, Mesh, Object, Scene};
+    use illume::internals::scene::{primitives::uv_sphere, Mesh, Object, Scene};
     let mut sphere = uv_sphere(24, 48);
     let mut r = 0x2545_F491u32;
     for i in (1..sphere.indices.len()).rev() {
@@ -183,7 +183,7 @@ fn scattered_faces_load_reordered_and_render_the_same() {
         obj += &format!("f {a} {b} {c}\n");
     }
     let no_mtl = |_: &Path| Err("no MTL".to_string());
-    let loaded = illume::scene::obj::load_obj_bytes(
+    let loaded = illume::internals::scene::obj::load_obj_bytes(
         Path::new("shuffled.obj"),
         obj.as_bytes(),
         false,

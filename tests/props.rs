@@ -13,7 +13,7 @@
 use std::sync::OnceLock;
 
 use glam::{Vec3, Vec4};
-use illume::pipeline::{draw, Blend, CullMode, Framebuffer, RasterState};
+use illume::raster::{draw, Blend, CullMode, DrawBuffers, DrawCall, Framebuffer, RasterState};
 use illume::Shader;
 use proptest::prelude::*;
 
@@ -48,7 +48,12 @@ fn render(
 ) -> Framebuffer {
     let mut fb = Framebuffer::new(w, h).unwrap();
     fb.clear(Vec3::splat(-1.0));
-    draw(&mut fb, &Var { clip, var }, clip.len(), idx, state);
+    draw(
+        &mut DrawBuffers::new(),
+        &mut fb,
+        &Var { clip, var },
+        &DrawCall::new(clip.len(), idx).with_state(*state),
+    );
     fb
 }
 

@@ -3,7 +3,7 @@
 //! interpolation and thread-count determinism.
 
 use glam::{Vec2, Vec3, Vec4};
-use illume::pipeline::{draw, CullMode, Framebuffer, RasterState};
+use illume::raster::{draw, CullMode, DrawBuffers, DrawCall, Framebuffer, RasterState};
 use illume::{Shader, Varyings};
 
 use crate::common;
@@ -151,11 +151,10 @@ fn count_mesh(mesh: &illume::Mesh, cull: CullMode, w: u32, h: u32) -> Vec<u32> {
         value: Vec3::ONE,
     };
     draw(
+        &mut DrawBuffers::new(),
         &mut fb,
         &s,
-        clip.len(),
-        &mesh.indices,
-        &RasterState { cull, ..COUNT },
+        &DrawCall::new(clip.len(), &mesh.indices).with_state(RasterState { cull, ..COUNT }),
     );
     (0..h)
         .flat_map(|y| (0..w).map(move |x| (x, y)))
@@ -168,8 +167,8 @@ fn closed_mesh_is_watertight() {
     // A closed convex mesh: every pixel inside its silhouette is covered exactly once by the
     // front faces and once by the back faces; nothing is covered twice from one side.
     for mesh in [
-        illume::scene::primitives::uv_sphere(24, 48),
-        illume::scene::primitives::cube(),
+        illume::internals::scene::primitives::uv_sphere(24, 48),
+        illume::internals::scene::primitives::cube(),
     ] {
         let both = count_mesh(&mesh, CullMode::None, 200, 150);
         let front = count_mesh(&mesh, CullMode::Back, 200, 150);
@@ -247,17 +246,16 @@ fn near_plane_crossing_and_perspective_correct_interpolation() {
     let mut fb = Framebuffer::new(w, h).unwrap();
     fb.clear(Vec3::ZERO);
     let stats = draw(
+        &mut DrawBuffers::new(),
         &mut fb,
         &Uv {
             clip: &clip,
             uv: &uv,
         },
-        4,
-        &[[0, 1, 2], [0, 2, 3]],
-        &RasterState {
+        &DrawCall::new(4, &[[0, 1, 2], [0, 2, 3]]).with_state(RasterState {
             cull: CullMode::None,
             ..Default::default()
-        },
+        }),
     );
     assert!(stats.clipped >= 1, "the quad crosses the near plane");
     let mut checked = 0;
@@ -322,14 +320,13 @@ fn checkerboard_on_receding_plane_matches_analytic_texels() {
         uv: &uv,
     });
     draw(
+        &mut DrawBuffers::new(),
         &mut fb,
         &s,
-        4,
-        &[[0, 1, 2], [0, 2, 3]],
-        &RasterState {
+        &DrawCall::new(4, &[[0, 1, 2], [0, 2, 3]]).with_state(RasterState {
             cull: CullMode::None,
             ..Default::default()
-        },
+        }),
     );
     let (mut same, mut total) = (0, 0);
     for y in 0..h {
@@ -376,11 +373,10 @@ fn nearer_fragment_wins_regardless_of_draw_order() {
                 value: *color,
             };
             draw(
+                &mut DrawBuffers::new(),
                 &mut fb,
                 &s,
-                4,
-                &[[0, 1, 2], [0, 2, 3]],
-                &RasterState::default(),
+                &DrawCall::new(4, &[[0, 1, 2], [0, 2, 3]]).with_state(RasterState::default()),
             );
         }
         // Pixel centre in the overlap, x_ndc in (−0.3, 0.3).
@@ -502,7 +498,7 @@ fn interpolation_is_exact_on_the_varyings_trait() {
 /// triangle lost or doubled at a segment boundary would show.
 #[test]
 fn segmented_draws_match_for_any_triangle_order() {
-    use illume::scene::primitives::plane;
+    use illume::internals::scene::primitives::plane;
     use illume::{Frequency, Material, Object, RenderOptions, Scene};
     let mesh = plane(363);
     assert!(mesh.indices.len() > 3 << 16);
@@ -515,7 +511,7 @@ fn segmented_draws_match_for_any_triangle_order() {
     let opts = RenderOptions {
         width: 1024,
         height: 1024,
-        shading: Some(Frequency::Gouraud),
+        shading: Some(Frequency::Vertex),
         ..RenderOptions::default()
     };
     let render = |m: &illume::Mesh, threads: usize| {
@@ -618,14 +614,23 @@ fn immediate_and_deferred_shading_give_the_same_pixels() {
         for half in [a, b] {
             let (clip, color) = (&clip[..], &color[..]);
             stats.push(match mode {
-                0 => draw(&mut fb, &Soup::<true> { clip, color }, n, half, &state),
-                1 => draw(&mut fb, &Soup::<false> { clip, color }, n, half, &state),
+                0 => draw(
+                    &mut DrawBuffers::new(),
+                    &mut fb,
+                    &Soup::<true> { clip, color },
+                    &DrawCall::new(n, half).with_state(state),
+                ),
+                1 => draw(
+                    &mut DrawBuffers::new(),
+                    &mut fb,
+                    &Soup::<false> { clip, color },
+                    &DrawCall::new(n, half).with_state(state),
+                ),
                 _ => draw(
+                    &mut DrawBuffers::new(),
                     &mut fb,
                     &Soup::<true, true> { clip, color },
-                    n,
-                    half,
-                    &state,
+                    &DrawCall::new(n, half).with_state(state),
                 ),
             });
         }
@@ -695,7 +700,12 @@ fn constant_varyings_stay_exact_under_perspective() {
             clip: &clip,
             color: &color,
         };
-        draw(&mut fb, &shader, n, std::slice::from_ref(tri), &state);
+        draw(
+            &mut DrawBuffers::new(),
+            &mut fb,
+            &shader,
+            &DrawCall::new(n, std::slice::from_ref(tri)).with_state(state),
+        );
         for y in 0..h {
             for x in 0..w {
                 if fb.depth_at(x, y) < 1.0 {
@@ -713,8 +723,8 @@ fn constant_varyings_stay_exact_under_perspective() {
 /// rasterizing the triangle gives, and a triangle it finds empty must rasterize to nothing.
 #[test]
 fn one_sample_triangles_equal_their_rasterized_fragment() {
-    use illume::pipeline::setup::{setup_projected, Point, Projected, Setup};
-    use illume::pipeline::{raster, TileTarget};
+    use illume::internals::pipeline::setup::{setup_projected, Point, Projected, Setup};
+    use illume::internals::pipeline::{raster, TileTarget};
     let shader = Soup::<false> {
         clip: &[],
         color: &[],
@@ -751,7 +761,7 @@ fn one_sample_triangles_equal_their_rasterized_fragment() {
         };
         let mut scratch = raster::TileScratch::default();
         let n = raster::rasterize(
-            illume::simd::Base,
+            illume::internals::simd::Base,
             &shader,
             &tri,
             &mut target,
@@ -787,13 +797,13 @@ fn one_sample_triangles_equal_their_rasterized_fragment() {
     assert!(seen.iter().all(|&k| k > 500), "{seen:?}");
 }
 
-/// Vertex ranges computed once and passed with every draw (`draw_ranged`, as the renderer
+/// Vertex ranges computed once and passed with every draw (`with_ranges`, as the renderer
 /// does) give `draw`'s pixels; ranges made for another number of triangles are recomputed;
 /// ranges of other indices of the same length lose triangles (counted as culled) and never
 /// add a fragment.
 #[test]
 fn precomputed_index_ranges_give_the_draws_pixels() {
-    use illume::pipeline::{draw_ranged, DrawBuffers, IndexRanges};
+    use illume::raster::IndexRanges;
     let (w, h) = (256, 256);
     let mut rng = Lcg(11);
     // More than one segment of triangles, no shared vertices.
@@ -818,7 +828,10 @@ fn precomputed_index_ranges_give_the_draws_pixels() {
     let run = |ranges: &IndexRanges| {
         let mut fb = Framebuffer::new(w, h).unwrap();
         let mut buffers = DrawBuffers::new();
-        let stats = draw_ranged(&mut buffers, &mut fb, &shader, ranges, &idx, &COUNT);
+        let call = DrawCall::new(clip.len(), &idx)
+            .with_state(COUNT)
+            .with_ranges(ranges);
+        let stats = draw(&mut buffers, &mut fb, &shader, &call);
         let px: Vec<u32> = (0..h)
             .flat_map(|y| (0..w).map(move |x| (x, y)))
             .map(|(x, y)| fb.pixel(x, y).x as u32)
@@ -842,16 +855,17 @@ fn precomputed_index_ranges_give_the_draws_pixels() {
 
 /// Gouraud with its varyings on demand (the vertex stage computes positions, the front end
 /// lights a group of vertices when a kept triangle first needs it) gives the pixels of the
-/// same shader with every vertex lit up front (as `GouraudShader` is), for 1 and 2 threads.
+/// same shader with every vertex lit up front (as `PerVertexShader` is), for 1 and 2 threads.
 #[test]
 fn varyings_on_demand_give_the_pixels_of_eager_varyings() {
-    use illume::pipeline::{draw, RasterState};
-    use illume::shading::{GouraudShader, SurfaceInputs, LANES};
-    use illume::simd::Isa;
+    use illume::internals::shading::{PerVertexShader, SurfaceInputs};
+    use illume::internals::simd::Isa;
+    use illume::raster::LANES;
+    use illume::raster::{draw, DrawBuffers, DrawCall, RasterState};
     use illume::{Material, Object, Scene};
 
-    /// `GouraudShader` with its vertices lit on demand.
-    struct Lazy<'a>(GouraudShader<'a>);
+    /// `PerVertexShader` with its vertices lit on demand.
+    struct Lazy<'a>(PerVertexShader<'a>);
     impl Shader for Lazy<'_> {
         type Varyings = Vec3;
         type Face = ();
@@ -873,9 +887,9 @@ fn varyings_on_demand_give_the_pixels_of_eager_varyings() {
             self.0.fragment(c, f)
         }
     }
-    const { assert!(!GouraudShader::VARYINGS_ON_DEMAND) };
+    const { assert!(!PerVertexShader::VARYINGS_ON_DEMAND) };
     // A dense sphere: more than one segment of triangles, with index locality.
-    let mesh = illume::scene::primitives::uv_sphere(200, 400);
+    let mesh = illume::internals::scene::primitives::uv_sphere(200, 400);
     assert!(mesh.indices.len() > 1 << 17);
     let scene = Scene::around(vec![Object::new("s", mesh, Material::default())]).unwrap();
     let (w, h) = (640, 480);
@@ -895,15 +909,19 @@ fn varyings_on_demand_give_the_pixels_of_eager_varyings() {
     let state = RasterState::default();
     let lazy = |fb: &mut Framebuffer| {
         draw(
+            &mut DrawBuffers::new(),
             fb,
-            &Lazy(GouraudShader::new(inputs)),
-            n,
-            &mesh.indices,
-            &state,
+            &Lazy(PerVertexShader::new(inputs)),
+            &DrawCall::new(n, &mesh.indices).with_state(state),
         );
     };
     let eager = |fb: &mut Framebuffer| {
-        draw(fb, &GouraudShader::new(inputs), n, &mesh.indices, &state);
+        draw(
+            &mut DrawBuffers::new(),
+            fb,
+            &PerVertexShader::new(inputs),
+            &DrawCall::new(n, &mesh.indices).with_state(state),
+        );
     };
     let want = image(&eager, 1);
     let lit = want.iter().filter(|p| p.x > 0.0).count();
@@ -922,17 +940,15 @@ fn varyings_on_demand_give_the_pixels_of_eager_varyings() {
 /// side, whose clusters face the real camera, loses pixels, so the cones do cull.
 #[test]
 fn cluster_culling_gives_the_pixels_of_the_full_draw() {
-    use illume::pipeline::{
-        draw_culled, draw_ranged, ClusterCones, DrawBuffers, IndexRanges, Viewer,
-    };
+    use illume::raster::{ClusterCones, IndexRanges, Viewer};
     let (w, h) = (240, 160);
-    let mesh = illume::scene::primitives::uv_sphere(96, 192);
+    let mesh = illume::internals::scene::primitives::uv_sphere(96, 192);
     let ranges = IndexRanges::new(mesh.positions.len(), &mesh.indices);
     let cones = ClusterCones::new(&mesh.positions, &mesh.indices);
     let persp =
         |eye: Vec3| illume::Camera::perspective(eye, Vec3::new(0.1, 0.0, 0.0), 60.0, 0.01, 10.0);
     let mut ortho = persp(Vec3::new(1.0, 2.0, 2.5));
-    ortho.projection = illume::scene::Projection::Orthographic {
+    ortho.projection = illume::internals::scene::Projection::Orthographic {
         left: -1.8,
         right: 1.8,
         bottom: -1.2,
@@ -956,26 +972,14 @@ fn cluster_culling_gives_the_pixels_of_the_full_draw() {
         let mut fb = Framebuffer::new(w, h).unwrap();
         let mut buffers = DrawBuffers::new();
         let state = RasterState { cull, ..COUNT };
-        let stats = match viewer {
-            Some(v) => draw_culled(
-                &mut buffers,
-                &mut fb,
-                &shader,
-                &ranges,
-                &cones,
-                v,
-                &mesh.indices,
-                &state,
-            ),
-            None => draw_ranged(
-                &mut buffers,
-                &mut fb,
-                &shader,
-                &ranges,
-                &mesh.indices,
-                &state,
-            ),
+        let call = DrawCall::new(clip.len(), &mesh.indices)
+            .with_state(state)
+            .with_ranges(&ranges);
+        let call = match viewer {
+            Some(v) => call.with_clusters(&cones, v),
+            None => call,
         };
+        let stats = draw(&mut buffers, &mut fb, &shader, &call);
         let px: Vec<u32> = (0..h)
             .flat_map(|y| (0..w).map(move |x| (x, y)))
             .map(|(x, y)| fb.pixel(x, y).x as u32)

@@ -9,9 +9,9 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use glam::{Vec3, Vec4};
-use illume::pipeline::setup::{setup, Setup};
-use illume::pipeline::{draw, Blend, CullMode, Framebuffer, RasterState};
-use illume::scene::{file, obj};
+use illume::internals::pipeline::setup::{setup, Setup};
+use illume::internals::scene::{file, obj};
+use illume::raster::{draw, Blend, CullMode, DrawBuffers, DrawCall, Framebuffer, RasterState};
 use illume::{Frequency, RenderOptions, Scene};
 
 use crate::common::Scratch;
@@ -19,7 +19,7 @@ use crate::common::Scratch;
 #[path = "../fuzz/harness.rs"]
 mod harness;
 
-fn small(scene: &Scene) -> illume::error::Result<illume::Image> {
+fn small(scene: &Scene) -> illume::Result<illume::Image> {
     illume::render(
         scene,
         &RenderOptions {
@@ -86,20 +86,19 @@ fn fuzz_triangles_degenerate_w_is_dropped_not_overflowed() {
         let clip: Vec<Vec4> = pos.to_vec();
         let mut fb = Framebuffer::new(31, 31).unwrap();
         let st = draw(
+            &mut DrawBuffers::new(),
             &mut fb,
             &harness::Probe {
                 clip: &clip,
                 count: false,
             },
-            3,
-            &[[0, 1, 2]],
-            &RasterState {
+            &DrawCall::new(3, &[[0, 1, 2]]).with_state(RasterState {
                 cull: CullMode::None,
                 depth_test: false,
                 depth_write: false,
                 blend: Blend::Add,
                 keep_depth: true,
-            },
+            }),
         );
         assert_eq!(st.triangles_in, 1);
     }
@@ -439,7 +438,7 @@ fn memory_budget_is_enforced_before_allocating() {
     // Scenes built in code are held to the same budget when rendered.
     let s = Scene::around(vec![illume::Object::new(
         "s",
-        illume::scene::primitives::uv_sphere(8, 16),
+        illume::internals::scene::primitives::uv_sphere(8, 16),
         obj::default_material(),
     )])
     .unwrap();
@@ -448,7 +447,7 @@ fn memory_budget_is_enforced_before_allocating() {
 
 #[test]
 fn sizes_zero_or_above_the_limit() {
-    use illume::pipeline::check_size;
+    use illume::internals::pipeline::check_size;
     for (w, h, needle) in [
         (0, 10, "at least 1"),
         (10, 0, "at least 1"),

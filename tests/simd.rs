@@ -1,6 +1,6 @@
 //! The AVX2 and AVX-512 clones of the hot loops give the same pixels as the baseline build's code.
 
-use illume::simd::{set_level, Level};
+use illume::internals::simd::{set_level, Level};
 use illume::{render, Frequency, RenderOptions, Scene};
 
 fn bits(scene: &Scene, f: Frequency) -> Vec<u32> {

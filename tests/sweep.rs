@@ -1,8 +1,8 @@
 //! The sweep end to end on a small plan: every cell measured, outputs written, and the
 //! reference agreeing with per-fragment shading where geometry is exact.
 
-use illume::shading::Frequency;
-use illume::sweep::{self, BuiltIn, Plan};
+use illume::internals::sweep::{self, BuiltIn, Plan};
+use illume::Frequency;
 
 use crate::common::Scratch;
 
@@ -37,7 +37,7 @@ fn small_sweep_writes_every_cell_and_chart() {
         assert!(c.error.rmse < 1e-2, "{c:?}");
     }
     // On the sphere every frequency converges with tessellation.
-    for f in [Frequency::Gouraud, Frequency::Phong] {
+    for f in [Frequency::Vertex, Frequency::Fragment] {
         let e: Vec<f64> = cells
             .iter()
             .filter(|c| c.scene == "highlight" && c.frequency == f.name())

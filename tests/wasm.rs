@@ -235,7 +235,7 @@ fn the_srgb_encoder_matches_its_thresholds_here_too() {
     // The code of c is the number of thresholds T[k] = srgb⁻¹((k + 0.5)/255) (as f32) at or
     // below c, computed here directly in f64; checked on a dense grid, at every bucket
     // boundary and around every threshold.
-    use illume::output::linear_to_srgb8;
+    use illume::internals::output::linear_to_srgb8;
     let thresholds: Vec<f32> = (0..255)
         .map(|k| {
             let s = (k as f64 + 0.5) / 255.0;

@@ -18,7 +18,7 @@ fuzz_target!(|data: &[u8]| {
     if text.contains("mesh") || text.contains("\\u") || text.contains("\\U") {
         return;
     }
-    let Ok(scene) = illume::scene::file::parse(text, Path::new("/nonexistent-fuzz/scene.toml"))
+    let Ok(scene) = illume::internals::scene::file::parse(text, Path::new("/nonexistent-fuzz/scene.toml"))
     else {
         return;
     };

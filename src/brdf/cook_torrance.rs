@@ -27,7 +27,7 @@ use serde::Deserialize;
 
 use crate::brdf::fresnel::{Fresnel, FresnelApprox};
 use crate::brdf::microfacet::{beckmann, g_cook_torrance, ggx, smith_g1_beckmann, smith_g1_ggx};
-use crate::illumination::check_positive;
+use crate::check::check_positive;
 
 /// Cook–Torrance parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]

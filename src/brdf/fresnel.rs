@@ -8,7 +8,8 @@
 use glam::Vec3;
 use serde::Deserialize;
 
-use crate::illumination::{check_colour, check_positive, Colour};
+use crate::check::{check_colour, check_positive};
+use crate::colour::Colour;
 
 /// The material's Fresnel behaviour.
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize)]

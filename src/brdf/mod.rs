@@ -43,7 +43,8 @@ pub use fresnel::{Fresnel, FresnelApprox, METALS};
 use glam::Vec3;
 use serde::Deserialize;
 
-use crate::illumination::{check_colour, check_nonneg, Colour};
+use crate::check::{check_colour, check_nonneg};
+use crate::colour::Colour;
 
 /// A surface's reflection coefficients and model.
 #[derive(Clone, Debug, PartialEq, Deserialize)]

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
 use illume::brdf::ModelKind;
-use illume::render::Renderer;
+use illume::Renderer;
 use illume::{Frequency, RenderOptions, Scene};
 
 /// illume — a CPU software rasterizer for the classic illumination models.
@@ -195,7 +195,7 @@ fn render(a: RenderArgs) -> Result<(), String> {
 }
 
 fn sweep(a: SweepArgs) -> Result<(), String> {
-    use illume::sweep::{BuiltIn, Plan};
+    use illume::internals::sweep::{BuiltIn, Plan};
     let mut plan = Plan::new(a.quick);
     if !a.scenes.is_empty() {
         plan.scenes = a
@@ -210,7 +210,7 @@ fn sweep(a: SweepArgs) -> Result<(), String> {
     }
     if !a.resolutions.is_empty() {
         for &r in &a.resolutions {
-            illume::pipeline::check_size(r, r).map_err(|e| e.to_string())?;
+            illume::internals::pipeline::check_size(r, r).map_err(|e| e.to_string())?;
         }
         plan.resolutions = a.resolutions.clone();
     }
@@ -220,17 +220,17 @@ fn sweep(a: SweepArgs) -> Result<(), String> {
         indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} cells, {elapsed} {msg}")
             .map_err(|e| e.to_string())?,
     );
-    let t = illume::pipeline::Instant::now();
+    let t = illume::internals::Instant::now();
     let cells = pool(a.threads)?
         .install(|| {
-            illume::sweep::run(&plan, |_, _, c| {
+            illume::internals::sweep::run(&plan, |_, _, c| {
                 bar.set_message(format!("{} {} {}", c.scene, c.tessellation, c.frequency));
                 bar.inc(1);
             })
         })
         .map_err(|e| e.to_string())?;
     bar.finish_and_clear();
-    let charts = illume::sweep::write(&cells, &a.out).map_err(|e| e.to_string())?;
+    let charts = illume::internals::sweep::write(&cells, &a.out).map_err(|e| e.to_string())?;
     println!(
         "{:<10} {:>10} {:>8} {:>5} {:>10} {:>11} {:>9} {:>8}",
         "scene", "tess", "freq", "res", "ms", "rmse", "psnr_srgb", ">1/255"
@@ -267,7 +267,9 @@ fn compare(a: CompareArgs) -> Result<(), String> {
         let pixels = img
             .pixels()
             .map(|px| {
-                glam::Vec3::from(px.0.map(|c| illume::output::srgb_to_linear(c as f32 / 255.0)))
+                glam::Vec3::from(
+                    px.0.map(|c| illume::internals::output::srgb_to_linear(c as f32 / 255.0)),
+                )
             })
             .collect();
         Ok(illume::Image {
@@ -283,7 +285,7 @@ fn compare(a: CompareArgs) -> Result<(), String> {
             x.width, x.height, y.width, y.height
         ));
     }
-    let s = illume::metrics::compare(&x, &y, None, None);
+    let s = illume::internals::metrics::compare(&x, &y, None, None);
     println!(
         "pixels {}  rmse {:.6}  max_abs {:.6}  psnr_linear {:.2} dB  psnr_srgb {:.2} dB  off_by_more_than_1/255 {:.4}%",
         s.pixels,
@@ -297,9 +299,9 @@ fn compare(a: CompareArgs) -> Result<(), String> {
 }
 
 fn figures(a: FiguresArgs) -> Result<(), String> {
-    let t = illume::pipeline::Instant::now();
+    let t = illume::internals::Instant::now();
     let written = pool(a.threads)?
-        .install(|| illume::figures::write(&a.out, a.only.as_deref(), a.panel, !a.srgb))
+        .install(|| illume::internals::figures::write(&a.out, a.only.as_deref(), a.panel, !a.srgb))
         .map_err(|e| e.to_string())?;
     for w in &written {
         println!("{} ({}x{})", w.path.display(), w.size.0, w.size.1);
@@ -335,12 +337,12 @@ fn render_in_pool(a: &RenderArgs) -> Result<(), String> {
     let warmup = if a.frames > 1 || a.stats { 2 } else { 0 };
     let frames = r.frames(warmup, a.frames);
     let peak_rss_kb = peak_rss_kb();
-    let t = illume::pipeline::Instant::now();
+    let t = illume::internals::Instant::now();
     let rgb = r.framebuffer().to_rgb8(a.linear);
-    let png =
-        illume::output::encode_png(width, height, &rgb, &a.output).map_err(|e| e.to_string())?;
+    let png = illume::internals::output::encode_png(width, height, &rgb, &a.output)
+        .map_err(|e| e.to_string())?;
     let encode_ms = t.elapsed().as_secs_f64() * 1e3;
-    illume::output::write_atomic(&a.output, &png).map_err(|e| e.to_string())?;
+    illume::internals::output::write_atomic(&a.output, &png).map_err(|e| e.to_string())?;
     if a.stats {
         let threads = rayon::current_num_threads();
         let line = serde_json_line(&frames, encode_ms, peak_rss_kb, threads, a, width, height);

@@ -24,8 +24,8 @@ use crate::light::{
 use crate::output::Image;
 use crate::pipeline::CullMode;
 use crate::render::{render, RenderOptions};
+use crate::scene::Frequency;
 use crate::scene::{primitives, Camera, Object, Projection, Scene};
-use crate::shading::Frequency;
 use sheet::{Panel, Row, Sheet};
 
 /// The figures, in the order of the lecture.
@@ -83,7 +83,7 @@ pub fn sphere_scene(material: Material, lighting: Lighting) -> Scene {
             material,
         )],
         cull: CullMode::Back,
-        shading: Frequency::Phong,
+        shading: Frequency::Fragment,
         size: None,
     }
 }
@@ -396,14 +396,14 @@ pub fn sheet(id: &str, panel: u32, linear: bool) -> Result<Sheet> {
                 title: "Fig. 16.15 — Cube and plane lit with Warn lighting controls".into(),
                 rows: vec![
                     row(
-                        &fig16_15(Frequency::Phong, fine),
+                        &fig16_15(Frequency::Fragment, fine),
                         p,
                         p * 3 / 4,
                         linear,
                         Some(format!("per fragment (Phong shading), floor of {fine}×{fine} cells")),
                     )?,
                     row(
-                        &fig16_15(Frequency::Gouraud, coarse),
+                        &fig16_15(Frequency::Vertex, coarse),
                         p,
                         p * 3 / 4,
                         linear,

@@ -40,7 +40,7 @@
 use glam::Vec3;
 use serde::Deserialize;
 
-use crate::illumination::{check_colour, check_direction, check_point, check_positive};
+use crate::check::{check_colour, check_direction, check_point, check_positive};
 use crate::light::{toward, Incident, MIN_DISTANCE};
 
 /// Number of sides of the polygon that stands in for a disk in the diffuse formula.

@@ -3,7 +3,7 @@
 
 use glam::Vec3;
 
-use crate::illumination::{check_colour, check_direction};
+use crate::check::{check_colour, check_direction};
 use crate::light::Incident;
 
 /// A directional light: parallel rays travelling along `direction`, no attenuation.
@@ -18,7 +18,7 @@ pub struct DirectionalLight {
 impl DirectionalLight {
     /// `L = −normalize(direction)` everywhere; `None` for a zero or non-finite direction.
     pub fn incident(&self, _p: Vec3) -> Option<Incident> {
-        let l = crate::illumination::unit_or_zero(-self.direction);
+        let l = crate::check::unit_or_zero(-self.direction);
         if l == Vec3::ZERO {
             return None;
         }

@@ -37,7 +37,8 @@ use glam::Vec3;
 use serde::de::{self, Deserializer, MapAccess, Visitor};
 use serde::Deserialize;
 
-use crate::illumination::{check_colour, check_nonneg, Colour};
+use crate::check::{check_colour, check_nonneg};
+use crate::colour::Colour;
 
 /// A light source of any kind.
 #[derive(Clone, Debug, PartialEq, Deserialize)]

@@ -3,7 +3,7 @@
 
 use glam::Vec3;
 
-use crate::illumination::{check_colour, check_point};
+use crate::check::{check_colour, check_point};
 use crate::light::{toward, Attenuation, Incident};
 
 /// A point light at `position` with RGB `intensity` (`Ip`) and distance attenuation.

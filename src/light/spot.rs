@@ -9,7 +9,7 @@ use glam::Vec3;
 use serde::de::{self, Deserializer, MapAccess, Visitor};
 use serde::Deserialize;
 
-use crate::illumination::{check_colour, check_direction, check_finite, check_nonneg, check_point};
+use crate::check::{check_colour, check_direction, check_finite, check_nonneg, check_point};
 use crate::light::{toward, Attenuation, Incident};
 
 /// Warn spot light.

@@ -9,8 +9,16 @@
 
 use glam::{DVec3, DVec4, Vec4};
 
-use super::vertex::ClipVertex;
-use crate::shading::Varyings;
+use super::shader::Varyings;
+
+/// A vertex after the vertex shader: clip-space position and its varyings.
+#[derive(Clone, Copy, Debug)]
+pub struct ClipVertex<V> {
+    /// Homogeneous clip-space position.
+    pub pos: Vec4,
+    /// Values to interpolate.
+    pub var: V,
+}
 
 /// Guard-band half extent in units of w.
 pub const GUARD_BAND: f32 = 64.0;

@@ -124,7 +124,7 @@ impl Cone {
     }
 }
 
-/// The normal cones of a mesh's clusters, for [`super::draw_culled`].
+/// The normal cones of a mesh's clusters, for [`DrawCall::with_clusters`](super::DrawCall::with_clusters).
 #[derive(Clone, Debug)]
 pub struct ClusterCones {
     cones: Vec<Cone>,
@@ -136,7 +136,7 @@ impl ClusterCones {
     /// positions the draw's shader transforms).
     pub fn new(positions: &[Vec3], indices: &[[u32; 3]]) -> Self {
         ClusterCones {
-            cones: super::par::map(indices.len().div_ceil(CLUSTER), |g| {
+            cones: crate::par::map(indices.len().div_ceil(CLUSTER), |g| {
                 let end = ((g + 1) * CLUSTER).min(indices.len());
                 Cone::new(positions, &indices[g * CLUSTER..end])
             }),

@@ -29,8 +29,8 @@
 
 use glam::Vec3;
 
+use super::shader::{ColorLanes, LANES};
 use crate::error::{Error, Result};
-use crate::shading::{ColorLanes, LANES};
 use crate::simd;
 
 /// Tile edge in pixels.

@@ -11,7 +11,7 @@
 use super::bin::Coverage;
 use super::framebuffer::{TILE, TILE_PIXELS, TILE_RUNS};
 use super::setup::{Point, Triangle, HALF, ONE};
-use crate::shading::{ColorLanes, Lanes, Run, Shader, Varyings, LANES, MAX_COMPONENTS};
+use super::shader::{ColorLanes, Lanes, Run, Shader, Varyings, LANES, MAX_COMPONENTS};
 
 use crate::simd::{Float, Int, Isa, Mask};
 

@@ -8,7 +8,7 @@
 
 use glam::Vec4;
 
-use crate::shading::{Varyings, LANES};
+use super::shader::{Varyings, LANES};
 use crate::simd::{Float, Isa, Mask};
 
 /// Fractional bits of the snapped vertex coordinates.

@@ -7,19 +7,10 @@ use std::sync::OnceLock;
 use glam::Vec4;
 
 use super::clip::{outcode, PLANES};
-use super::par::PhaseTime;
 use super::setup::{project, project_lanes, Projected};
-use crate::shading::{Shader, Varyings, LANES};
+use super::shader::{Shader, Varyings, LANES};
+use crate::par::{self, PhaseTime};
 use crate::simd::{Float, Isa, Mask};
-
-/// A vertex after the vertex shader: clip-space position and its varyings.
-#[derive(Clone, Copy, Debug)]
-pub struct ClipVertex<V> {
-    /// Homogeneous clip-space position.
-    pub pos: Vec4,
-    /// Values to interpolate.
-    pub var: V,
-}
 
 /// A vertex's screen position, computed once for all triangles that share it.
 #[derive(Clone, Copy, Debug, Default)]
@@ -247,7 +238,7 @@ pub fn run<S: Shader>(
 }
 
 /// Calls `f(p, screen pair, var pair)` for each pair `p` of groups, in contiguous parts laid
-/// out over the workers as the front end's chunks are ([`super::par::for_each_mut_local`]):
+/// out over the workers as the front end's chunks are ([`par::for_each_mut_local`]):
 /// with index locality, a chunk's triangles then find most of their vertices in the cache of
 /// the core that computed them.
 fn in_parts<B: Send>(
@@ -260,7 +251,7 @@ fn in_parts<B: Send>(
     let per = screen
         .len()
         .div_ceil(2)
-        .div_ceil(16 * super::par::threads())
+        .div_ceil(16 * par::threads())
         .max(1)
         * 2;
     let mut work: Vec<_> = screen
@@ -269,7 +260,7 @@ fn in_parts<B: Send>(
         .enumerate()
         .map(|(k, (s, v))| (k * per / 2, s, v))
         .collect();
-    super::par::for_each_mut_local(&mut work, |_, (first, s, v)| {
+    par::for_each_mut_local(&mut work, |_, (first, s, v)| {
         for (j, (sp, vp)) in s.chunks_mut(2).zip(v.chunks_mut(2)).enumerate() {
             f(*first + j, sp, vp)
         }

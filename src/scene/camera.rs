@@ -71,14 +71,24 @@ impl Camera {
     /// down −Z, at the distance d = r / sin(22.5°) where the sphere just fills the height;
     /// near = 0.9·(d − r), far = 1.1·(d + r).
     pub fn fit_sphere(center: Vec3, radius: f32) -> Self {
+        Camera::orbit(center, radius, 0.0, 0.0, 1.0)
+    }
+
+    /// The camera of [`Camera::fit_sphere`] turned about the sphere's centre by `yaw_deg`
+    /// (about +Y, toward +X) and `pitch_deg` (up), and moved `zoom` times closer: the eye at
+    /// `center + (sin yaw · cos pitch, sin pitch, cos yaw · cos pitch) · d / zoom`, with `d` as
+    /// for `fit_sphere`. At yaw 0, pitch 0 and zoom 1 it is `fit_sphere`'s, bit for bit.
+    pub fn orbit(center: Vec3, radius: f32, yaw_deg: f32, pitch_deg: f32, zoom: f32) -> Self {
         let fov: f32 = 45.0;
         // Hardening: a floor relative to the centre's magnitude (a tiny mesh far from the
         // origin would put the eye on the target in f32) and far below 1e-6 otherwise (a mesh
         // of size 1e-10 used to show as a dot in a camera fitted to a 1e-6 sphere).
         let r = radius.max(center.abs().max_element() * 1e-6).max(1e-30);
-        let d = r / (fov.to_radians() * 0.5).sin();
+        let d = r / (fov.to_radians() * 0.5).sin() / zoom;
+        let (sy, cy) = yaw_deg.to_radians().sin_cos();
+        let (sp, cp) = pitch_deg.to_radians().sin_cos();
         Camera::perspective(
-            center + Vec3::new(0.0, 0.0, d),
+            center + Vec3::new(sy * cp, sp, cy * cp) * d,
             center,
             fov,
             (0.9 * (d - r)).max(d * 1e-3),

@@ -12,27 +12,11 @@ use serde::Deserialize;
 
 use super::{obj, primitives, Camera, Object, Projection, Scene};
 use crate::brdf::Material;
+use crate::colour::Colour;
 use crate::error::{Error, Result};
 use crate::light::{Light, Lighting};
 use crate::pipeline::CullMode;
-use crate::shading::Frequency;
-
-/// A number (grey) or an `[r, g, b]` array.
-#[derive(Clone, Copy, Debug, Deserialize)]
-#[serde(untagged)]
-enum Rgb {
-    Grey(f32),
-    Rgb([f32; 3]),
-}
-
-impl Rgb {
-    fn vec(self) -> Vec3 {
-        match self {
-            Rgb::Grey(g) => Vec3::splat(g),
-            Rgb::Rgb(c) => Vec3::from(c),
-        }
-    }
-}
+use crate::scene::Frequency;
 
 /// A number (uniform) or `[x, y, z]`.
 #[derive(Clone, Copy, Debug, Deserialize)]
@@ -46,10 +30,10 @@ enum Scale {
 #[serde(deny_unknown_fields, rename_all = "kebab-case")]
 struct SceneSpec {
     size: Option<[u32; 2]>,
-    background: Option<Rgb>,
+    background: Option<Colour>,
     shading: Option<Frequency>,
     cull: Option<CullMode>,
-    ambient: Option<Rgb>,
+    ambient: Option<Colour>,
     camera: Option<CameraSpec>,
     #[serde(default)]
     materials: HashMap<String, Material>,
@@ -272,7 +256,7 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene> {
 
     // No [[light]]: the common scene's white directional light.
     let lighting = Lighting {
-        ambient: spec.ambient.map(Rgb::vec).unwrap_or(Vec3::ONE),
+        ambient: spec.ambient.map(|c| c.0).unwrap_or(Vec3::ONE),
         lights: if spec.lights.is_empty() {
             super::default_lighting().lights
         } else {
@@ -288,9 +272,9 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene> {
         scene.camera = camera_of(c, &scene.camera).map_err(|m| perr(None, m))?;
     }
     if let Some(bg) = spec.background {
-        scene.background = bg.vec();
+        scene.background = bg.0;
     }
-    scene.shading = spec.shading.unwrap_or(Frequency::Phong);
+    scene.shading = spec.shading.unwrap_or(Frequency::Fragment);
     scene.cull = spec.cull.unwrap_or(CullMode::Back);
     if let Some([w, h]) = spec.size {
         crate::pipeline::check_size(w, h).map_err(|e| perr(None, format!("size: {e}")))?;

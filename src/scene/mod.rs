@@ -3,6 +3,7 @@
 
 pub mod camera;
 pub mod file;
+mod frequency;
 pub mod mesh;
 pub mod obj;
 pub mod primitives;
@@ -13,13 +14,13 @@ use std::sync::Arc;
 use glam::{Mat4, Vec3};
 
 pub use camera::{Camera, Projection};
+pub use frequency::Frequency;
 pub use mesh::Mesh;
 
 use crate::brdf::Material;
 use crate::error::{Error, Result};
 use crate::light::{DirectionalLight, Light, Lighting};
 use crate::pipeline::CullMode;
-use crate::shading::Frequency;
 
 /// One mesh with its material, placement and (optionally) its own shading frequency.
 #[derive(Clone, Debug)]
@@ -130,7 +131,7 @@ impl Scene {
             background: default_background(),
             objects,
             cull: CullMode::Back,
-            shading: Frequency::Phong,
+            shading: Frequency::Fragment,
             size: None,
         })
     }
@@ -206,7 +207,7 @@ impl Scene {
             background: default_background(),
             objects,
             cull: CullMode::Back,
-            shading: Frequency::Phong,
+            shading: Frequency::Fragment,
             size: None,
         }
     }

@@ -29,9 +29,9 @@ use glam::{Mat4, Vec3};
 
 use super::batch::{BatchPlan, BatchRun};
 use super::frequency::SurfaceInputs;
-use super::{ColorLanes, Lanes, Shader, LANES};
 use crate::brdf::Reflection;
 use crate::light::Light;
+use crate::pipeline::shader::{ColorLanes, Lanes, Shader, LANES};
 use crate::simd::Isa;
 
 /// Screen area (pixels²) below which a triangle is always shaded per vertex.
@@ -253,7 +253,7 @@ fn extent(shape: &crate::light::AreaShape) -> (Vec3, f32) {
 /// The Gouraud colour of every vertex, [`LANES`] at a time.
 fn vertex_colours(s: &SurfaceInputs<'_>, plan: Option<&BatchPlan>) -> Vec<Vec3> {
     let n = s.positions.len();
-    let groups = crate::pipeline::par::map(n.div_ceil(LANES), |g| {
+    let groups = crate::par::map(n.div_ceil(LANES), |g| {
         crate::simd::dispatch(VertexColours {
             s,
             plan,

@@ -10,10 +10,11 @@ use std::f32::consts::PI;
 
 use glam::Vec3;
 
-use super::{ColorLanes, LANES};
 use crate::brdf::{Material, Reflection};
-use crate::illumination::{shade, unit_or_zero};
+use crate::check::unit_or_zero;
+use crate::illumination::shade;
 use crate::light::{Attenuation, Light, Lighting, MIN_DISTANCE};
+use crate::pipeline::shader::{ColorLanes, LANES};
 use crate::scene::{Camera, Projection};
 use crate::simd::{self, Float, Isa, Mask};
 use std::ops::{Add, AddAssign, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
@@ -606,7 +607,7 @@ mod tests {
                 let v = d * (1.0 / dd.sqrt());
                 let n = d.normalize_or_zero();
                 assert_eq!(n, v, "{d:?}");
-                assert_eq!(crate::illumination::unit_or_zero(n), n, "{d:?}");
+                assert_eq!(crate::check::unit_or_zero(n), n, "{d:?}");
                 checked += 1;
             }
         }

@@ -1,63 +1,17 @@
 //! The three shading frequencies of the lecture, as [`Shader`]s over world-space surfaces:
-//! once per face ([`FlatShader`]), once per vertex with colours interpolated (Gouraud 1971,
-//! [`GouraudShader`]), once per fragment with interpolated and renormalised normals (Phong
-//! 1975, [`PhongShader`]).
+//! once per face ([`PerFaceShader`]), once per vertex with colours interpolated (Gouraud 1971,
+//! [`PerVertexShader`]), once per fragment with interpolated and renormalised normals (Phong
+//! 1975, [`PerFragmentShader`]).
 
 use glam::{Mat4, Vec3, Vec4};
-use serde::Deserialize;
 
 use super::batch::{BatchPlan, BatchRun};
-use super::{ColorLanes, Lanes, Run, Shader, LANES};
 use crate::brdf::Material;
 use crate::illumination::shade;
 use crate::light::Lighting;
+use crate::pipeline::shader::{ColorLanes, Lanes, Run, Shader, LANES};
 use crate::scene::{Camera, Mesh, Scene};
 use crate::simd::Isa;
-
-/// Where the illumination equation is evaluated.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Frequency {
-    /// Once per face, at its centroid with the geometric face normal.
-    Flat,
-    /// Once per vertex; colours interpolated across the face.
-    Gouraud,
-    /// Once per fragment; position and normal interpolated, the normal renormalised.
-    Phong,
-    /// Per triangle, per vertex or per fragment, whichever keeps the error under the budget
-    /// (see [`crate::shading::AutoShader`]).
-    Auto,
-}
-
-impl Frequency {
-    /// The three fixed frequencies, cheapest first.
-    pub const ALL: [Frequency; 3] = [Frequency::Flat, Frequency::Gouraud, Frequency::Phong];
-
-    /// The lower-case name used on the command line and in scene files.
-    pub fn name(self) -> &'static str {
-        match self {
-            Frequency::Flat => "flat",
-            Frequency::Gouraud => "gouraud",
-            Frequency::Phong => "phong",
-            Frequency::Auto => "auto",
-        }
-    }
-}
-
-impl std::str::FromStr for Frequency {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "flat" => Ok(Frequency::Flat),
-            "gouraud" => Ok(Frequency::Gouraud),
-            "phong" => Ok(Frequency::Phong),
-            "auto" => Ok(Frequency::Auto),
-            _ => Err(format!(
-                "unknown shading frequency {s:?} (flat, gouraud, phong, auto)"
-            )),
-        }
-    }
-}
 
 /// What every frequency needs: a world-space surface, its material, the lights, the camera.
 #[derive(Clone, Copy)]
@@ -192,19 +146,19 @@ impl SurfaceInputs<'_> {
 }
 
 /// Illumination once per face.
-pub struct FlatShader<'a>(pub SurfaceInputs<'a>);
+pub struct PerFaceShader<'a>(pub SurfaceInputs<'a>);
 /// Illumination once per vertex, colours interpolated; [`LANES`] vertices at a time through
 /// a [`BatchPlan`] when the material and lights allow it.
-pub struct GouraudShader<'a> {
+pub struct PerVertexShader<'a> {
     inputs: SurfaceInputs<'a>,
     plan: Option<BatchPlan>,
 }
 
-impl<'a> GouraudShader<'a> {
+impl<'a> PerVertexShader<'a> {
     /// A per-vertex shader over `inputs`.
     pub fn new(inputs: SurfaceInputs<'a>) -> Self {
         let plan = BatchPlan::new(inputs.material, inputs.lighting, inputs.camera);
-        GouraudShader { inputs, plan }
+        PerVertexShader { inputs, plan }
     }
 
     /// [`Shader::vertices`] for `G` groups, lit side by side.
@@ -231,16 +185,16 @@ impl<'a> GouraudShader<'a> {
 }
 /// Illumination once per fragment; [`LANES`] fragments at a time through a
 /// [`BatchPlan`] when the material and lights allow it.
-pub struct PhongShader<'a> {
+pub struct PerFragmentShader<'a> {
     inputs: SurfaceInputs<'a>,
     plan: Option<BatchPlan>,
 }
 
-impl<'a> PhongShader<'a> {
+impl<'a> PerFragmentShader<'a> {
     /// A per-fragment shader over `inputs`.
     pub fn new(inputs: SurfaceInputs<'a>) -> Self {
         let plan = BatchPlan::new(inputs.material, inputs.lighting, inputs.camera);
-        PhongShader { inputs, plan }
+        PerFragmentShader { inputs, plan }
     }
 
     /// Whether fragments are shaded in batches (see [`BatchPlan`]) rather than one by one.
@@ -249,7 +203,7 @@ impl<'a> PhongShader<'a> {
     }
 }
 
-impl Shader for FlatShader<'_> {
+impl Shader for PerFaceShader<'_> {
     type Varyings = ();
     type Face = Vec3;
     /// The face colour is the fragment's colour: nothing to defer.
@@ -290,7 +244,7 @@ impl Shader for FlatShader<'_> {
     }
 }
 
-impl Shader for GouraudShader<'_> {
+impl Shader for PerVertexShader<'_> {
     type Varyings = Vec3;
     type Face = ();
     // Lit by the vertex stage, not on demand: cluster culling already spares it the groups
@@ -362,7 +316,7 @@ impl Shader for GouraudShader<'_> {
     }
 }
 
-impl Shader for PhongShader<'_> {
+impl Shader for PerFragmentShader<'_> {
     type Varyings = (Vec3, Vec3);
     type Face = ();
 
@@ -450,7 +404,7 @@ mod tests {
     }
 
     /// Both groups of `vertices_pair` and the two `vertices` calls, as bit patterns.
-    struct PairVsAlone<'a>(&'a GouraudShader<'a>, [[u32; LANES]; 2]);
+    struct PairVsAlone<'a>(&'a PerVertexShader<'a>, [[u32; LANES]; 2]);
     impl Kernel for PairVsAlone<'_> {
         type Output = [Vec<u32>; 2];
         fn run<A: Isa>(self, isa: A) -> [Vec<u32>; 2] {
@@ -471,7 +425,7 @@ mod tests {
     }
 
     /// Gouraud's colours and positions of a group of vertices, as bit patterns.
-    struct GouraudLanes<'a>(&'a GouraudShader<'a>, [u32; LANES]);
+    struct GouraudLanes<'a>(&'a PerVertexShader<'a>, [u32; LANES]);
     impl Kernel for GouraudLanes<'_> {
         type Output = Vec<u32>;
         fn run<A: Isa>(self, isa: A) -> Vec<u32> {
@@ -557,7 +511,7 @@ mod tests {
             &scene,
             scene.camera.projection(4.0 / 3.0) * scene.camera.view(),
         );
-        let shader = GouraudShader::new(inputs);
+        let shader = PerVertexShader::new(inputs);
         assert!(
             shader.plan.is_some(),
             "the batch path is what the pair interleaves"
@@ -583,7 +537,7 @@ mod tests {
         let scene = crate::Scene::showcase();
         let object = &scene.objects[0];
         let vp = scene.camera.projection(4.0 / 3.0) * scene.camera.view();
-        let shader = GouraudShader::new(showcase_inputs(&scene, vp));
+        let shader = PerVertexShader::new(showcase_inputs(&scene, vp));
         assert!(shader.plan.is_some(), "the batch path is what groups use");
         let n = object.mesh.positions.len() as u32;
         for start in [0, 8, n / 3, n.saturating_sub(16)] {

@@ -13,7 +13,7 @@ use serde::Serialize;
 use crate::error::{Error, Result};
 use crate::metrics::{compare, ErrorStats};
 use crate::render::{RenderOptions, Renderer};
-use crate::shading::Frequency;
+use crate::scene::Frequency;
 pub use scenes::BuiltIn;
 
 /// What to sweep.
@@ -42,9 +42,9 @@ impl Plan {
                 vec![256, 512, 1024]
             },
             frequencies: vec![
-                Frequency::Flat,
-                Frequency::Gouraud,
-                Frequency::Phong,
+                Frequency::Face,
+                Frequency::Vertex,
+                Frequency::Fragment,
                 Frequency::Auto,
             ],
             quick,

@@ -10,8 +10,8 @@ use crate::light::{
 };
 use crate::pipeline::CullMode;
 use crate::reference::{Shape, Surface};
+use crate::scene::Frequency;
 use crate::scene::{primitives, Camera, Object, Scene};
-use crate::shading::Frequency;
 
 /// A built-in sweep scene.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -184,7 +184,7 @@ impl BuiltIn {
             background: Vec3::ZERO,
             objects: vec![object],
             cull: CullMode::Back,
-            shading: Frequency::Phong,
+            shading: Frequency::Fragment,
             size: None,
         };
         (

@@ -3,7 +3,7 @@
 //! (independent of the rasterizer's code), plus a small deterministic generator.
 
 use glam::{Vec3, Vec4};
-use illume::pipeline::{draw, Blend, CullMode, Framebuffer, RasterState};
+use illume::raster::{draw, Blend, CullMode, DrawBuffers, DrawCall, Framebuffer, RasterState};
 use illume::Shader;
 
 /// Positions given directly in clip space; the fragment colour is constant `value`.
@@ -56,11 +56,10 @@ pub fn counts(tris: &[[[f64; 2]; 3]], w: u32, h: u32, cull: CullMode) -> Vec<u32
         value: Vec3::ONE,
     };
     draw(
+        &mut DrawBuffers::new(),
         &mut fb,
         &shader,
-        clip.len(),
-        &idx,
-        &RasterState { cull, ..COUNT },
+        &DrawCall::new(clip.len(), &idx).with_state(RasterState { cull, ..COUNT }),
     );
     let mut out = Vec::new();
     for y in 0..h {

@@ -2,7 +2,8 @@
 
 use glam::{Vec2, Vec3, Vec4};
 
-use super::LANES;
+/// Fragments per [`Shader::fragments`](super::Shader::fragments) call: one row of an 8×8 raster block.
+pub const LANES: usize = 8;
 
 /// Most f32 components a [`Varyings`] type may have.
 pub const MAX_COMPONENTS: usize = 16;

@@ -5,8 +5,7 @@
 #[cfg(feature = "parallel")]
 use rayon::prelude::*;
 
-// `performance.now()` on wasm, where std's `Instant::now` panics.
-use super::Instant;
+use crate::clock::Instant;
 
 /// The time of a parallel phase: wall time, and the time the workers spent in it, summed
 /// over the workers (milliseconds). `busy / (threads × wall)` below 1 is time
