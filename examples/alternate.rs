@@ -6,7 +6,7 @@
 //!
 //! Columns: each pool's median frame and its vertex, set-up and raster stages (ms), then the
 //! round's 1-thread / 2-thread ratio; last, the median of those ratios. Then where a ratio
-//! below 2 went (`illume::internals::pipeline::DrawStats::busy_ms`, summed over the round's frames):
+//! below 2 went (`illume::DrawStats::busy_ms`, summed over the round's frames):
 //! **idle**, the share of the 2-thread pool's time in the parallel phases that a worker spent
 //! waiting for the other (tails, wake-ups), and **work**, the workers' time in those phases at
 //! 2 threads over the same at 1: above 1.00 the same work ran slower on each thread (caches,

@@ -12,7 +12,7 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use illume::internals::scene::primitives::uv_sphere;
+use illume::primitives::uv_sphere;
 use illume::{Frequency, Material, Object, RenderOptions, Renderer, Scene};
 use plotters::prelude::*;
 

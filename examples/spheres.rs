@@ -6,8 +6,8 @@
 //! ```
 
 use glam::{Mat4, Vec3};
-use illume::internals::scene::primitives::uv_sphere;
 use illume::light::{Attenuation, PointLight};
+use illume::primitives::uv_sphere;
 use illume::{Camera, Frequency, Light, Lighting, Material, Object, RenderOptions, Scene};
 
 fn main() -> Result<(), illume::Error> {
@@ -41,7 +41,7 @@ fn main() -> Result<(), illume::Error> {
         },
         background: Vec3::splat(0.02),
         objects,
-        cull: illume::internals::pipeline::CullMode::Back,
+        cull: illume::CullMode::Back,
         shading: Frequency::Fragment,
         size: None,
     };

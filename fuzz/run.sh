@@ -5,14 +5,15 @@
 #
 # The working corpus lives in fuzz/corpus/<target> (not committed), seeded from the committed
 # fuzz/seeds/<target>; crash inputs land in fuzz/artifacts/<target>. Builds go to
-# $CARGO_TARGET_DIR (default /work/target-hard) so they do not fight the main build.
+# $CARGO_TARGET_DIR (default target/fuzz-build beside the checkout) so they do not fight the
+# main build.
 set -euo pipefail
 cd "$(dirname "$0")"
 secs=${1:-60}
 shift || true
 targets=("$@")
 [ ${#targets[@]} -eq 0 ] && targets=(obj scene triangles)
-tdir=${CARGO_TARGET_DIR:-/work/target-hard}/fuzz
+tdir=${CARGO_TARGET_DIR:-$(cd .. && pwd)/target/fuzz-build}/fuzz
 cargo +nightly fuzz build --target-dir "$tdir" >/dev/null
 printf '%-10s %6s %12s %8s %8s %s\n' target secs executions corpus crashes 'exec/s'
 status=0

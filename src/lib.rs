@@ -32,8 +32,9 @@
 //! (figures, sweep) → the command line and the browser bindings. ARCHITECTURE.md has the
 //! stage-by-stage account.
 #![warn(missing_docs)]
-// `unsafe` only in `simd`: AVX2 intrinsics behind a token that proves the CPU has AVX2,
-// and prefetch hints.
+// `unsafe` only in `simd` (`simd/avx2.rs`): AVX2 and AVX-512VL intrinsics behind tokens that
+// exist only once CPUID reports the features, prefetch hints, `prefetchw` and streaming
+// stores; each block states why it is sound.
 #![deny(unsafe_code)]
 
 // Base: values, checks, time, parallel loops, SIMD, errors, images.

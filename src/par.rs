@@ -136,8 +136,7 @@ where
     // One copy of `share` per worker: its own list first, then the others'. Each item is
     // taken exactly once (the cursors), its borrow behind a lock never contended. The copies
     // for the other workers are spawned jobs, not a `broadcast`: a broadcast waits until every
-    // worker has run its copy, so a phase waited for a sleeping worker to wake (on 2 threads
-    // the 32×64 sphere's per-vertex vertex stage took 0.13 ms a frame against 0.02 on one).
+    // worker has run its copy, so a short phase would wait for a sleeping worker to wake.
     // A spawned copy no one has stolen when the caller's is done is run by the caller itself
     // and finds nothing left: a worker takes part from when it is awake, and no phase waits
     // for it otherwise.

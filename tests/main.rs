@@ -8,11 +8,14 @@
 mod common;
 
 mod cli;
+mod coverage;
+mod depth;
+mod draws;
 mod failures;
 mod figures;
 mod illumination;
+mod interpolation;
 mod obj;
 mod props;
-mod raster;
 mod regressions;
 mod sweep;

@@ -14,7 +14,7 @@
 //! The cones are tested on the mesh's own positions, the per-triangle test on snapped screen
 //! positions. They can disagree only on a triangle so small that snapping to the 1/256-pixel
 //! grid turns it over, which the exact test would then draw as a front face; on the meshes
-//! measured (the five peer scenes, `tests/raster.rs`) the images are byte-identical.
+//! measured (the five peer scenes, `tests/draws.rs`) the images are byte-identical.
 
 use glam::Vec3;
 

@@ -7,6 +7,10 @@
 //! overdraw shading) and tiny triangles still fill whole shading batches. A large triangle's
 //! depth and varyings are stepped as planes from row to row (`Planes`); a small one's are
 //! computed at every row from its exact edge values (which [`Point::of`] reproduces).
+//!
+//! One file on purpose (about 900 lines): the block loops, the point path and the resolve
+//! share the lane layout and the scratch, and are compiled together into each instruction
+//! set's clone.
 
 use super::bin::Coverage;
 use super::framebuffer::{TILE, TILE_PIXELS, TILE_RUNS};

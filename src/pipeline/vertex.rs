@@ -102,8 +102,7 @@ pub struct Vertices<V> {
     /// The screen positions, vertex by vertex (`range.start + k` at `k`, exactly
     /// `range.len()` of them between draws) and apart from the varyings: one bounds check
     /// finds a vertex, and the front end's pass over every triangle reads a dense 20-byte
-    /// stride (when they shared 352-byte groups with Phong's varyings, the 4.19 M-triangle
-    /// sphere's set-up took 6 ms longer a frame).
+    /// stride instead of striding over groups shared with the (much larger) varyings.
     screen: Vec<ScreenVertex>,
     /// Per group, the varyings computed by the vertex stage (empty when on demand).
     var: Vec<[V; LANES]>,

@@ -108,8 +108,8 @@ impl Mesh {
     /// (Z-order) curve of their centroids (10 bits per axis of the bounding box; ties keep
     /// their order), vertices renumbered in order of first use (unused ones last). Only the
     /// draw order changes, so only a sample two triangles hit at exactly the same depth can
-    /// change colour (the earlier one wins it). The armadillo at 1920×1080, per-fragment, 1
-    /// thread, alternated: 21.4 → 13.7 ms a frame (cluster culling skips 17,344 triangles, not 0).
+    /// change colour (the earlier one wins it). A mesh stored in scattered order gains both
+    /// cache locality and cluster culling (its clusters become spatially coherent).
     pub fn reordered_for_locality(&self) -> Mesh {
         let Some((lo, hi)) = self.bounds() else {
             return self.clone();

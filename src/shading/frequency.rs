@@ -248,17 +248,14 @@ impl Shader for PerVertexShader<'_> {
     type Varyings = Vec3;
     type Face = ();
     // Lit by the vertex stage, not on demand: cluster culling already spares it the groups
-    // of back-facing clusters, and checking a group's lock per vertex in the front end cost
-    // more than the rest saved (4.19 M-triangle sphere, 1 thread: 74.7–74.9 → 68.7–72.9 ms),
-    // and its lines crossed between the cores at every frame (2 threads, vCPUs far apart:
-    // 60.5 → 52.7 ms).
+    // of back-facing clusters, and checking a group's lock per vertex in the front end costs
+    // more than the rest saves, its lines crossing between the cores every frame.
     const CHEAP: bool = true;
     // Deferred (the default), although its "shading" is only the interpolated colour: the
     // block row then stores three components, and the tile's colour is written once per
-    // 8-pixel run at the resolve instead of once per row of every triangle — measured faster
-    // on meshes of small triangles (bunny, 256×512 sphere: 3–4 %). Large triangles' rows
-    // write the colour at once (`CHEAP`): no resolve pass for them (32×64 sphere at 1080p,
-    // 1 thread: raster 2.95 → 2.6 ms).
+    // 8-pixel run at the resolve instead of once per row of every triangle, which is faster
+    // on meshes of small triangles. Large triangles' rows write the colour at once
+    // (`CHEAP`): no resolve pass for them. (Measurements: docs/performance.md.)
 
     #[inline(always)]
     fn vertex(&self, i: u32) -> (Vec4, Vec3) {

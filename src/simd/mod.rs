@@ -66,8 +66,8 @@ impl Drop for Streamer {
 
 /// The write prefetch (`prefetchw`), as a token that exists only where the CPU has it
 /// ([`WriteAhead::detect`]). A store to a line that another core read last must first take
-/// the line back from that core's cache; on the two-vCPU host of the README's peer runs, a
-/// round trip of ~100 ns or, when the vCPUs sit far apart, ~450 ns. The front end rewrites,
+/// the line back from that core's cache, a round trip of a hundred nanoseconds or more
+/// between cores. The front end rewrites,
 /// every segment, the set-up triangles and bin lists the other worker's tiles read in the
 /// one before, and its stores queued behind those requests; a hint some stores ahead issues
 /// them early and side by side. Only a hint: no effect on results.
@@ -231,13 +231,8 @@ pub enum Level {
     Avx2,
     /// x86-64 with AVX2 and AVX-512 (F, VL, BW, DQ): the [`Level::Avx2`] code, still eight
     /// lanes, compiled with AVX-512VL enabled, so that the shading loops have 32 vector
-    /// registers (fewer spills) and mask registers. Measured on an AMD Zen 5, 1 thread,
-    /// 1920×1080, ten alternated runs: 32×64 sphere per-fragment 7.27 → 6.84 ms (median of
-    /// the runs' medians), 256×512 sphere per-fragment 14.55 → 14.23; per-vertex and the bunny
-    /// within noise. Still eight lanes on purpose: the batch shader with two runs in one
-    /// 512-bit register (a pack type of the same IEEE operations) was measured slower on that
-    /// Zen 5 VM — 32×64 sphere per-fragment, 1 thread, three alternated pairs each, 4.10–4.42
-    /// ms with two 256-bit runs against 4.45–4.71 ms with one 512-bit register (2026-12-24).
+    /// registers (fewer spills) and mask registers. Still eight lanes on purpose: two runs in
+    /// one 512-bit register measured slower than two 256-bit runs (docs/performance.md).
     Avx512,
 }
 
