@@ -137,7 +137,6 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene> {
                 })?)
             }
         };
-        let transform = transform_of(o);
         let mut parts: Vec<Object> = match (&o.mesh, &o.primitive) {
             (Some(_), Some(_)) => {
                 return Err(perr(
@@ -158,73 +157,8 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene> {
                 parts
             }
             (None, Some(p)) => {
-                let key = format!(
-                    "{p}/{:?}/{:?}/{:?}/{}",
-                    o.stacks, o.slices, o.divisions, o.flat_normals
-                );
-                let cached = prims.get(&key).cloned();
-                // Vertex and triangle counts of the primitive, known before generating it.
-                let (field, desc, v, t) = match p.as_str() {
-                    "sphere" => {
-                        let stacks = o.stacks.unwrap_or(32);
-                        let slices = o.slices.unwrap_or(2 * stacks);
-                        check_tessellation(&what, stacks, slices).map_err(|m| perr(None, m))?;
-                        let (s, l) = (stacks.max(2) as u64, slices.max(3) as u64);
-                        let name = format!("a {stacks}x{slices} sphere");
-                        ("stacks/slices", name, 2 + (s - 1) * l, 2 * l * (s - 1))
-                    }
-                    "plane" => {
-                        let d = o.divisions.unwrap_or(1);
-                        check_tessellation(&what, d, d).map_err(|m| perr(None, m))?;
-                        let n = d.max(1) as u64;
-                        (
-                            "divisions",
-                            format!("a {d}x{d} plane"),
-                            (n + 1) * (n + 1),
-                            2 * n * n,
-                        )
-                    }
-                    _ => ("primitive", format!("a {p}"), 24, 12),
-                };
-                // flat-normals: the indexed mesh and its 3-vertices-a-face copy, briefly both.
-                if cached.is_none() && o.flat_normals {
-                    memory.add_shared(v, t);
-                }
-                let v = if o.flat_normals { 3 * t } else { v };
-                memory.add(v, t, cached.is_none());
-                memory
-                    .check(
-                        &format!("{what}.{field}"),
-                        &format!("{desc} ({t} triangles)"),
-                    )
+                let mesh = primitive_mesh(o, p, &what, &mut prims, &mut memory)
                     .map_err(|m| perr(None, m))?;
-                let mesh = match cached {
-                    Some(m) => m,
-                    None => {
-                        let mut m = match p.as_str() {
-                            "sphere" => {
-                                let stacks = o.stacks.unwrap_or(32);
-                                primitives::uv_sphere(stacks, o.slices.unwrap_or(2 * stacks))
-                            }
-                            "cube" => primitives::cube(),
-                            "plane" => primitives::plane(o.divisions.unwrap_or(1)),
-                            other => {
-                                return Err(perr(
-                                    None,
-                                    format!(
-                                        "{what}.primitive: unknown {other:?} (sphere, cube, plane)"
-                                    ),
-                                ))
-                            }
-                        };
-                        if o.flat_normals {
-                            m = m.to_flat();
-                        }
-                        let m = Arc::new(m);
-                        prims.insert(key, m.clone());
-                        m
-                    }
-                };
                 vec![Object {
                     name: String::new(),
                     mesh,
@@ -234,23 +168,7 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene> {
                 }]
             }
         };
-        let count = parts.len();
-        for (k, part) in parts.iter_mut().enumerate() {
-            if let Some(n) = &o.name {
-                part.name = if count > 1 {
-                    format!("{n}#{k}")
-                } else {
-                    n.clone()
-                };
-            } else if part.name.is_empty() {
-                part.name = what.clone();
-            }
-            if let Some(m) = &material {
-                part.material = m.clone();
-            }
-            part.transform = transform;
-            part.shading = o.shading;
-        }
+        name_parts(&mut parts, o, &what, material.as_ref(), transform_of(o));
         objects.extend(parts);
     }
 
@@ -282,6 +200,137 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene> {
     }
     scene.validate().map_err(|e| perr(None, e.to_string()))?;
     Ok(scene)
+}
+
+/// A `primitive = ...` object's shape, its defaults applied (written here only).
+#[derive(Clone, Copy)]
+enum PrimitiveSpec {
+    Sphere { stacks: u32, slices: u32 },
+    Cube,
+    Plane { divisions: u32 },
+}
+
+impl PrimitiveSpec {
+    /// The primitive `name` of object `o` (`what` in messages), its tessellation checked.
+    fn of(o: &ObjectSpec, name: &str, what: &str) -> std::result::Result<Self, String> {
+        match name {
+            "sphere" => {
+                let stacks = o.stacks.unwrap_or(32);
+                let slices = o.slices.unwrap_or(2 * stacks);
+                check_tessellation(what, stacks, slices)?;
+                Ok(PrimitiveSpec::Sphere { stacks, slices })
+            }
+            "plane" => {
+                let divisions = o.divisions.unwrap_or(1);
+                check_tessellation(what, divisions, divisions)?;
+                Ok(PrimitiveSpec::Plane { divisions })
+            }
+            "cube" => Ok(PrimitiveSpec::Cube),
+            other => Err(format!(
+                "{what}.primitive: unknown {other:?} (sphere, cube, plane)"
+            )),
+        }
+    }
+
+    /// The field that sizes it, a description, and its vertex and triangle counts, known
+    /// before it is generated (as `primitives` generates them).
+    fn size(self) -> (&'static str, String, u64, u64) {
+        match self {
+            PrimitiveSpec::Sphere { stacks, slices } => {
+                let (s, l) = (stacks.max(2) as u64, slices.max(3) as u64);
+                (
+                    "stacks/slices",
+                    format!("a {stacks}x{slices} sphere"),
+                    2 + (s - 1) * l,
+                    2 * l * (s - 1),
+                )
+            }
+            PrimitiveSpec::Plane { divisions: d } => {
+                let n = d.max(1) as u64;
+                (
+                    "divisions",
+                    format!("a {d}x{d} plane"),
+                    (n + 1) * (n + 1),
+                    2 * n * n,
+                )
+            }
+            PrimitiveSpec::Cube => ("primitive", "a cube".into(), 24, 12),
+        }
+    }
+
+    fn generate(self) -> super::Mesh {
+        match self {
+            PrimitiveSpec::Sphere { stacks, slices } => primitives::uv_sphere(stacks, slices),
+            PrimitiveSpec::Cube => primitives::cube(),
+            PrimitiveSpec::Plane { divisions } => primitives::plane(divisions),
+        }
+    }
+}
+
+/// The mesh of primitive `name` of object `o`: generated once per distinct shape (`prims`),
+/// after `memory` has counted it and found it within the budget.
+fn primitive_mesh(
+    o: &ObjectSpec,
+    name: &str,
+    what: &str,
+    prims: &mut HashMap<String, Arc<super::Mesh>>,
+    memory: &mut MemoryEstimate,
+) -> std::result::Result<Arc<super::Mesh>, String> {
+    let key = format!(
+        "{name}/{:?}/{:?}/{:?}/{}",
+        o.stacks, o.slices, o.divisions, o.flat_normals
+    );
+    let cached = prims.get(&key).cloned();
+    let spec = PrimitiveSpec::of(o, name, what)?;
+    let (field, desc, v, t) = spec.size();
+    // flat-normals: the indexed mesh and its 3-vertices-a-face copy, briefly both.
+    if cached.is_none() && o.flat_normals {
+        memory.add_shared(v, t);
+    }
+    let v = if o.flat_normals { 3 * t } else { v };
+    memory.add(v, t, cached.is_none());
+    memory.check(
+        &format!("{what}.{field}"),
+        &format!("{desc} ({t} triangles)"),
+    )?;
+    if let Some(m) = cached {
+        return Ok(m);
+    }
+    let mut m = spec.generate();
+    if o.flat_normals {
+        m = m.to_flat();
+    }
+    let m = Arc::new(m);
+    prims.insert(key, m.clone());
+    Ok(m)
+}
+
+/// Names the parts of object `o` (`name#k` when a mesh has several), and gives them its
+/// material (if any), transform and frequency.
+fn name_parts(
+    parts: &mut [Object],
+    o: &ObjectSpec,
+    what: &str,
+    material: Option<&Material>,
+    transform: Mat4,
+) {
+    let count = parts.len();
+    for (k, part) in parts.iter_mut().enumerate() {
+        if let Some(n) = &o.name {
+            part.name = if count > 1 {
+                format!("{n}#{k}")
+            } else {
+                n.clone()
+            };
+        } else if part.name.is_empty() {
+            part.name = what.to_string();
+        }
+        if let Some(m) = material {
+            part.material = m.clone();
+        }
+        part.transform = transform;
+        part.shading = o.shading;
+    }
 }
 
 /// Largest stacks/slices/divisions accepted for a primitive (4096² ≈ 33M triangles; the

@@ -367,6 +367,90 @@ fn attenuation_factor<A: Isa, const G: usize>(isa: A, a: Attenuation, d: V<A::F,
     }
 }
 
+/// `L` (three component vectors), the attenuation `f` and the light's intensity.
+type Incidence<A, const G: usize> = ([V<<A as Isa>::F, G>; 3], V<<A as Isa>::F, G>, Vec3);
+
+/// `L`, the attenuation `f` and the intensity of `light` at the lanes' points `p`
+/// (`light::toward` for a point light: L = (P_light − p)/d, none when d is 0 or not finite).
+#[inline(always)]
+fn incidence<A: Isa, const G: usize>(
+    isa: A,
+    light: &BatchLight,
+    p: &[V<A::F, G>; 3],
+) -> Incidence<A, G> {
+    let splat = |x: f32| V([isa.splat(x); G]);
+    let (zero, one) = (splat(0.0), splat(1.0));
+    match *light {
+        BatchLight::Directional { l, intensity } => {
+            ([splat(l.x), splat(l.y), splat(l.z)], one, intensity)
+        }
+        BatchLight::Point {
+            position,
+            intensity,
+            attenuation,
+        } => {
+            let to = [
+                splat(position.x) - p[0],
+                splat(position.y) - p[1],
+                splat(position.z) - p[2],
+            ];
+            let d = dot(to, to).sqrt();
+            let l = each(to, |c, _| c / d);
+            let ok = d.simd_gt(zero)
+                & d.is_finite()
+                & l[0].is_finite()
+                & l[1].is_finite()
+                & l[2].is_finite();
+            let f = ok.select(attenuation_factor(isa, attenuation, d), zero);
+            (each(l, |c, _| ok.select(c, zero)), f, intensity)
+        }
+    }
+}
+
+/// The specular lobe's power `x^n` of the clamped cosine `spec` (`pow_clamped`: 0^n = 0 for
+/// n > 0 without a power, x^n otherwise), before the normalisation factor.
+#[inline(always)]
+fn lobe_power<A: Isa, const G: usize>(isa: A, exponent: Exponent, spec: V<A::F, G>) -> V<A::F, G> {
+    let splat = |x: f32| V([isa.splat(x); G]);
+    let (zero, one) = (splat(0.0), splat(1.0));
+    let x = spec.clamp(zero, one);
+    match exponent {
+        Exponent::Whole(e, tiny) => {
+            // Exponentiation by squaring, bit by bit of e, all lanes together.
+            // Bases with x^e < 1e-30 are set to 0 first, which keeps every
+            // intermediate power at or above 1e-30: a subnormal product would cost
+            // a microcode assist (~100 cycles) per operation on x86, and most
+            // fragments lie far down the lobe. One test up front instead of one
+            // per squaring keeps the dependency chain short. The error is below
+            // 1e-30, far below what 8 bits (or the tests) can see.
+            let x = x.simd_lt(splat(tiny)).select(zero, x);
+            let (mut y, mut b, mut k) = (one, x, e);
+            while k > 0 {
+                if k & 1 == 1 {
+                    y = y * b;
+                }
+                k >>= 1;
+                if k > 0 {
+                    b = b * b;
+                }
+            }
+            if e > 0 {
+                x.simd_le(zero).select(zero, y)
+            } else {
+                y
+            }
+        }
+        Exponent::Real(e) => V(each(x.0, |x, _| {
+            let mut a = x.to_array();
+            for s in a.iter_mut() {
+                let y = if *s <= 0.0 && e > 0.0 { 0.0 } else { s.powf(e) };
+                *s = if y.is_finite() { y } else { 0.0 };
+            }
+            isa.load(a)
+        })),
+    }
+}
+
 /// [`BatchPlan::shade`]'s arguments for `G` runs, for [`simd::dispatch`].
 struct ShadeKernel<'a, const G: usize> {
     plan: &'a BatchPlan,
@@ -440,32 +524,7 @@ impl<const G: usize> simd::Kernel for ShadeKernel<'_, G> {
         ];
         let phong = matches!(plan.lobe, Lobe::Phong);
         for light in &plan.lights {
-            let (l, f, intensity) = match *light {
-                BatchLight::Directional { l, intensity } => {
-                    ([splat(l.x), splat(l.y), splat(l.z)], one, intensity)
-                }
-                BatchLight::Point {
-                    position,
-                    intensity,
-                    attenuation,
-                } => {
-                    // `light::toward`: L = (P_light − p)/d, none when d is 0 or not finite.
-                    let to = [
-                        splat(position.x) - p[0],
-                        splat(position.y) - p[1],
-                        splat(position.z) - p[2],
-                    ];
-                    let d = dot(to, to).sqrt();
-                    let l = each(to, |c, _| c / d);
-                    let ok = d.simd_gt(zero)
-                        & d.is_finite()
-                        & l[0].is_finite()
-                        & l[1].is_finite()
-                        & l[2].is_finite();
-                    let f = ok.select(attenuation_factor(isa, attenuation, d), zero);
-                    (each(l, |c, _| ok.select(c, zero)), f, intensity)
-                }
-            };
+            let (l, f, intensity) = incidence(isa, light, &p);
             let cos0 = dot(nn, l);
             // Two-sided: abs(N·L), with N flipped for the lobe too.
             // All-zero bits: the "no lane" mask.
@@ -493,43 +552,7 @@ impl<const G: usize> simd::Kernel for ShadeKernel<'_, G> {
             };
             let diffuse = cos.min(one);
             if has_spec {
-                // pow_clamped: 0^e = 0 for e > 0 without a power, x^e otherwise.
-                let x = spec.clamp(zero, one);
-                spec = match plan.exponent {
-                    Exponent::Whole(e, tiny) => {
-                        // Exponentiation by squaring, bit by bit of e, all lanes together.
-                        // Bases with x^e < 1e-30 are set to 0 first, which keeps every
-                        // intermediate power at or above 1e-30: a subnormal product would cost
-                        // a microcode assist (~100 cycles) per operation on x86, and most
-                        // fragments lie far down the lobe. One test up front instead of one
-                        // per squaring keeps the dependency chain short. The error is below
-                        // 1e-30, far below what 8 bits (or the tests) can see.
-                        let x = x.simd_lt(splat(tiny)).select(zero, x);
-                        let (mut y, mut b, mut k) = (one, x, e);
-                        while k > 0 {
-                            if k & 1 == 1 {
-                                y = y * b;
-                            }
-                            k >>= 1;
-                            if k > 0 {
-                                b = b * b;
-                            }
-                        }
-                        if e > 0 {
-                            x.simd_le(zero).select(zero, y)
-                        } else {
-                            y
-                        }
-                    }
-                    Exponent::Real(e) => V(each(x.0, |x, _| {
-                        let mut a = x.to_array();
-                        for s in a.iter_mut() {
-                            let y = if *s <= 0.0 && e > 0.0 { 0.0 } else { s.powf(e) };
-                            *s = if y.is_finite() { y } else { 0.0 };
-                        }
-                        isa.load(a)
-                    })),
-                } * splat(plan.norm);
+                spec = lobe_power(isa, plan.exponent, spec) * splat(plan.norm);
             }
             for c in 0..3 {
                 // Ip·f_att·(kd·(N·L) + ks·lobe), eq. 16.14.
