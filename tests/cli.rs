@@ -127,6 +127,19 @@ fn missing_and_malformed_inputs() {
     ]);
     assert_clean_failure(&o, "invalid_index.obj", &out);
 
+    // Issue 45: an index whose tobj offset wraps (a panic, exit 101, before the check).
+    let o = illume(&[
+        "render",
+        "tests/data/obj-normal-index-wrap.obj",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_clean_failure(
+        &o,
+        "obj-normal-index-wrap.obj:6: face normal index out of bounds",
+        &out,
+    );
+
     let o = illume(&["render", "Cargo.lock", "-o", out.to_str().unwrap()]);
     assert_clean_failure(&o, "expected an .obj mesh or a .toml scene file", &out);
 }

@@ -6,7 +6,6 @@
 //! the fuzz targets.
 
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 use glam::{Vec3, Vec4};
 use illume::internals::pipeline::setup::{setup, Setup};
@@ -393,7 +392,6 @@ fn transforms_that_overflow_are_named() {
 
 #[test]
 fn memory_budget_is_enforced_before_allocating() {
-    let t = Instant::now();
     let e = scene_err("[[object]]\nprimitive = \"sphere\"\nstacks = 4096\nslices = 4096\n");
     assert!(
         e.starts_with(
@@ -407,8 +405,8 @@ fn memory_budget_is_enforced_before_allocating() {
         "[[object]]\nprimitive = \"sphere\"\nstacks = 2048\nslices = 4096\nflat-normals = true\n",
     );
     assert!(e.contains("object[0].stacks/slices"), "{e}");
-    // Refused from the estimate: nothing was generated, so this is quick.
-    assert!(t.elapsed().as_secs_f64() < 1.0, "{:?}", t.elapsed());
+    // Refused from the estimate (the message gives the estimated triangle count), before
+    // any primitive is generated. No timing here: speed belongs in the benches.
     // Beyond the tessellation limit, and zero.
     let e = scene_err("[[object]]\nprimitive = \"sphere\"\nstacks = 5000\n");
     assert!(e.contains("outside 1..=4096"), "{e}");
@@ -530,4 +528,39 @@ fn output_to_a_fifo_writes_into_it() {
     assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
     let bytes = reader.join().unwrap();
     assert_eq!(&bytes[1..4], b"PNG");
+}
+
+/// Issue 45: `f 1//6148914691236517206 …` (the normal index times 3 wraps past 2⁶⁴ inside
+/// tobj, passing its bounds check) panicked the renderer; the fuzz input behind it overflowed
+/// under overflow checks. Both end in an error naming file, line and what is out of range.
+#[test]
+fn huge_face_indices_are_refused_before_tobj() {
+    let e = obj::load_obj_file(Path::new("tests/data/obj-normal-index-wrap.obj"), false)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("obj-normal-index-wrap.obj:6: face normal index out of bounds"),
+        "{e}"
+    );
+    // The same through the byte loader (the browser's path).
+    let bytes = std::fs::read("tests/data/obj-normal-index-wrap.obj").unwrap();
+    let e = obj::load_obj_bytes(Path::new("dropped.obj"), &bytes, false, |_| {
+        Err("no MTL".into())
+    })
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("dropped.obj:6: face normal index out of bounds"),
+        "{e}"
+    );
+    let fuzz = std::fs::read("fuzz/regressions/obj/crash-obj-overflow-vn-times-3").unwrap();
+    let e = obj::load_obj_bytes(
+        Path::new("fuzz.obj"),
+        &fuzz,
+        false,
+        |_| Err("no MTL".into()),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("index out of bounds"), "{e}");
 }

@@ -6,6 +6,7 @@ pub mod file;
 mod frequency;
 pub mod mesh;
 pub mod obj;
+mod obj_indices;
 pub mod primitives;
 
 use std::path::Path;

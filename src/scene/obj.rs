@@ -55,6 +55,123 @@ pub fn load_obj_bytes(
         message,
     };
     let text = String::from_utf8_lossy(bytes);
+    // Before tobj, whose index arithmetic wraps on huge indices (see `obj_indices`).
+    super::obj_indices::check_face_indices(&text)
+        .map_err(|(line, message)| parse_err(Some(line), message))?;
+    let (models, materials) = run_tobj(path, bytes, &text, read_mtl)?;
+
+    let mut objects = Vec::new();
+    for (mi, model) in models.into_iter().enumerate() {
+        let material_id = model.mesh.material_id;
+        let m = model.mesh;
+        if m.indices.is_empty() {
+            continue;
+        }
+        let name = if model.name.is_empty() {
+            format!("{}#{mi}", path.display())
+        } else {
+            format!("{}:{}", path.display(), model.name)
+        };
+        let mesh = mesh_of(m, &name, flat).map_err(|e| match e {
+            Error::InvalidScene(msg) => parse_err(locate_nonfinite(&text), msg),
+            other => other,
+        })?;
+        let material = material_id
+            .and_then(|id| materials.get(id))
+            .map(from_mtl)
+            .unwrap_or_else(default_material);
+        objects.push(Object {
+            name,
+            mesh: Arc::new(mesh),
+            material,
+            transform: Mat4::IDENTITY,
+            shading: None,
+        });
+    }
+    if objects.is_empty() {
+        return Err(parse_err(None, "no triangles".into()));
+    }
+    // Hardening: a file whose every triangle has zero area (all vertices collinear or
+    // coincident) can never show anything; it used to render an empty image with exit
+    // code 0. Degenerate triangles among others are fine: setup drops them.
+    let zero_area = |m: &Mesh| {
+        m.indices.iter().all(|t| {
+            let [a, b, c] = t.map(|i| m.positions[i as usize].as_dvec3());
+            (b - a).cross(c - a).length_squared() == 0.0
+        })
+    };
+    if objects.iter().all(|o| zero_area(&o.mesh)) {
+        let n: usize = objects.iter().map(|o| o.mesh.triangle_count()).sum();
+        return Err(parse_err(
+            None,
+            format!("all {n} triangles have zero area (degenerate): nothing to draw"),
+        ));
+    }
+    Ok(objects)
+}
+
+/// A tobj mesh as illume's: positions, unit normals (smooth normals computed where the file
+/// gives none or a zero one), UVs when every vertex has one; reordered for locality when its
+/// triangles come scattered; split into flat faces with `flat`. `name` names it in errors.
+fn mesh_of(m: tobj::Mesh, name: &str, flat: bool) -> Result<Mesh> {
+    let positions: Vec<Vec3> = m.positions.chunks_exact(3).map(Vec3::from_slice).collect();
+    let indices: Vec<[u32; 3]> = m
+        .indices
+        .chunks_exact(3)
+        .map(|t| [t[0], t[1], t[2]])
+        .collect();
+    let has_normals = m.normals.len() == m.positions.len();
+    let mut mesh = Mesh {
+        normals: if has_normals {
+            m.normals
+                .chunks_exact(3)
+                .map(|n| Vec3::from_slice(n).normalize_or_zero())
+                .collect()
+        } else {
+            Vec::new()
+        },
+        uvs: (m.texcoords.len() / 2 == positions.len() && !m.texcoords.is_empty()).then(|| {
+            m.texcoords
+                .chunks_exact(2)
+                .map(|t| Vec2::new(t[0], t[1]))
+                .collect()
+        }),
+        positions,
+        indices,
+    };
+    // Validate before computing normals so a NaN is reported as such.
+    mesh.normals = if has_normals {
+        mesh.normals
+    } else {
+        vec![Vec3::Z; mesh.positions.len()]
+    };
+    mesh.validate(name)?;
+    if !has_normals || mesh.normals.contains(&Vec3::ZERO) {
+        mesh.compute_smooth_normals();
+    }
+    // After the normals (their sums would round differently in another order).
+    if mesh.is_scattered() {
+        mesh = mesh.reordered_for_locality();
+    }
+    if flat {
+        mesh = mesh.to_flat();
+    }
+    Ok(mesh)
+}
+
+/// Runs tobj on `bytes` (its text `text`), turning its errors and those of the material
+/// libraries `read_mtl` fetches into messages with file and line.
+fn run_tobj(
+    path: &Path,
+    bytes: &[u8],
+    text: &str,
+    read_mtl: impl Fn(&Path) -> std::result::Result<Vec<u8>, String>,
+) -> Result<(Vec<tobj::Model>, Vec<tobj::Material>)> {
+    let parse_err = |line: Option<usize>, message: String| Error::Parse {
+        path: path.to_path_buf(),
+        line,
+        message,
+    };
     let mtl_error: std::cell::RefCell<Option<String>> = Default::default();
     let mut reader = std::io::Cursor::new(bytes);
     let result = tobj::load_obj_buf(&mut reader, &options(), |p| {
@@ -102,103 +219,14 @@ pub fn load_obj_bytes(
                     + 1;
                 return Err(parse_err(Some(line), "not UTF-8 text (read error)".into()));
             }
-            return Err(parse_err(locate_obj(&text, &e), e.to_string()));
+            return Err(parse_err(locate_obj(text, &e), e.to_string()));
         }
     };
     if let Some(m) = mtl_error {
         return Err(parse_err(None, m));
     }
     let materials = materials.map_err(|e| parse_err(None, format!("material library: {e}")))?;
-
-    let mut objects = Vec::new();
-    for (mi, model) in models.into_iter().enumerate() {
-        let material_id = model.mesh.material_id;
-        let m = model.mesh;
-        if m.indices.is_empty() {
-            continue;
-        }
-        let positions: Vec<Vec3> = m.positions.chunks_exact(3).map(Vec3::from_slice).collect();
-        let indices: Vec<[u32; 3]> = m
-            .indices
-            .chunks_exact(3)
-            .map(|t| [t[0], t[1], t[2]])
-            .collect();
-        let has_normals = m.normals.len() == m.positions.len();
-        let mut mesh = Mesh {
-            normals: if has_normals {
-                m.normals
-                    .chunks_exact(3)
-                    .map(|n| Vec3::from_slice(n).normalize_or_zero())
-                    .collect()
-            } else {
-                Vec::new()
-            },
-            uvs: (m.texcoords.len() / 2 == positions.len() && !m.texcoords.is_empty()).then(|| {
-                m.texcoords
-                    .chunks_exact(2)
-                    .map(|t| Vec2::new(t[0], t[1]))
-                    .collect()
-            }),
-            positions,
-            indices,
-        };
-        let name = if model.name.is_empty() {
-            format!("{}#{mi}", path.display())
-        } else {
-            format!("{}:{}", path.display(), model.name)
-        };
-        // Validate before computing normals so a NaN is reported as such.
-        mesh.normals = if has_normals {
-            mesh.normals
-        } else {
-            vec![Vec3::Z; mesh.positions.len()]
-        };
-        mesh.validate(&name).map_err(|e| match e {
-            Error::InvalidScene(msg) => parse_err(locate_nonfinite(&text), msg),
-            other => other,
-        })?;
-        if !has_normals || mesh.normals.contains(&Vec3::ZERO) {
-            mesh.compute_smooth_normals();
-        }
-        // After the normals (their sums would round differently in another order).
-        if mesh.is_scattered() {
-            mesh = mesh.reordered_for_locality();
-        }
-        if flat {
-            mesh = mesh.to_flat();
-        }
-        let material = material_id
-            .and_then(|id| materials.get(id))
-            .map(from_mtl)
-            .unwrap_or_else(default_material);
-        objects.push(Object {
-            name,
-            mesh: Arc::new(mesh),
-            material,
-            transform: Mat4::IDENTITY,
-            shading: None,
-        });
-    }
-    if objects.is_empty() {
-        return Err(parse_err(None, "no triangles".into()));
-    }
-    // Hardening: a file whose every triangle has zero area (all vertices collinear or
-    // coincident) can never show anything; it used to render an empty image with exit
-    // code 0. Degenerate triangles among others are fine: setup drops them.
-    let zero_area = |m: &Mesh| {
-        m.indices.iter().all(|t| {
-            let [a, b, c] = t.map(|i| m.positions[i as usize].as_dvec3());
-            (b - a).cross(c - a).length_squared() == 0.0
-        })
-    };
-    if objects.iter().all(|o| zero_area(&o.mesh)) {
-        let n: usize = objects.iter().map(|o| o.mesh.triangle_count()).sum();
-        return Err(parse_err(
-            None,
-            format!("all {n} triangles have zero area (degenerate): nothing to draw"),
-        ));
-    }
-    Ok(objects)
+    Ok((models, materials))
 }
 
 /// Hardening (found by fuzz/obj): tobj 4.0.5 panics (`try_into().unwrap()` in its
