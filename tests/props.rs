@@ -7,6 +7,8 @@
 //! | the same bits for 1, 2 and 5 threads | 24 |
 //! | depth order independent of draw order | 64 |
 //! | clipped and unclipped renders agree on the visible region | 128 |
+//! | a triangle through or next to the eye covers no pixel twice | 512 |
+//! | a cube around the eye covers every pixel exactly once | 48 |
 //!
 //! The counts are kept modest so the whole file runs in a few seconds in release mode.
 
@@ -373,5 +375,120 @@ proptest! {
             prop_assert!((zs - zb).abs() <= tol, "pixel ({}, {}): depth {} vs {} (s = {})", x, y, zs, zb, s);
         }
         let _ = seen;
+    }
+}
+
+/// A clip-space vertex near the eye: coordinates of one scale (1e-12 … 1), so w is near 0,
+/// sometimes exactly 0, sometimes with x = y = z = w (a frustum corner), z of either sign.
+fn near_eye_vertex() -> impl Strategy<Value = Vec4> {
+    let scale = prop_oneof![
+        Just(1e-12f32),
+        Just(1e-10),
+        Just(1e-6),
+        Just(1e-3),
+        Just(1.0)
+    ];
+    let c = -1.5f32..1.5;
+    prop_oneof![
+        (scale.clone(), c.clone(), c.clone(), c.clone(), c.clone())
+            .prop_map(|(s, x, y, z, w)| Vec4::new(x, y, z, w) * s),
+        (scale.clone(), c.clone(), c.clone(), c.clone())
+            .prop_map(|(s, x, y, z)| Vec4::new(x, y, z, 0.0) * s),
+        (scale, 0.5f32..1.5, -1.01f32..1.01).prop_map(|(s, a, k)| Vec4::new(
+            a,
+            a,
+            a,
+            a * k.abs().max(0.99)
+        ) * s),
+    ]
+}
+
+/// Clip-space positions; every fragment is exactly 1 (not an interpolated 1, which strong
+/// perspective rounds to 0.99999994), so additive blending counts coverage exactly.
+struct Count<'a>(&'a [Vec4]);
+
+impl Shader for Count<'_> {
+    type Varyings = ();
+    type Face = ();
+    fn vertex(&self, i: u32) -> (Vec4, ()) {
+        (self.0[i as usize], ())
+    }
+    fn face(&self, _: [u32; 3]) {}
+    fn fragment(&self, _: &(), _: &()) -> Vec3 {
+        Vec3::ONE
+    }
+}
+
+/// The additive coverage count of `tris` (clip-space vertices, three a triangle) on a
+/// `w × h` image, no depth test: how many pieces covered each pixel.
+fn coverage_counts(w: u32, h: u32, clip: &[Vec4], cull: CullMode) -> Vec<u32> {
+    let idx: Vec<[u32; 3]> = (0..clip.len() as u32 / 3)
+        .map(|t| [3 * t, 3 * t + 1, 3 * t + 2])
+        .collect();
+    let state = RasterState {
+        cull,
+        depth_test: false,
+        depth_write: false,
+        blend: Blend::Add,
+        keep_depth: true,
+    };
+    let mut fb = Framebuffer::new(w, h).unwrap();
+    fb.clear(Vec3::ZERO);
+    draw(
+        &mut DrawBuffers::new(),
+        &mut fb,
+        &Count(clip),
+        &DrawCall::new(clip.len(), &idx).with_state(state),
+    );
+    pixels(w, h).map(|(x, y)| fb.pixel(x, y).x as u32).collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(512))]
+
+    /// Issue 44: the pieces one clipped triangle is cut into never overlap, for triangles
+    /// through or next to the eye (w ≈ 0, across the near plane): no pixel counted twice.
+    #[test]
+    fn a_clipped_triangle_covers_no_pixel_twice(
+        a in near_eye_vertex(),
+        b in near_eye_vertex(),
+        c in prop_oneof![near_eye_vertex(), clip_vertex()],
+        (w, h) in (1u32..130, 1u32..130),
+    ) {
+        let counts = coverage_counts(w, h, &[a, b, c], CullMode::None);
+        if let Some(k) = counts.iter().position(|&n| n > 1) {
+            prop_assert!(false, "pixel {} covered {} times by one triangle {:?}", k, counts[k], [a, b, c]);
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// A closed mesh around the eye — a cube of half-size 1, turned and shifted, the eye inside
+    /// it — is clipped at the near plane on every side face, and still covers every pixel
+    /// exactly once (watertight across the clipped edges).
+    #[test]
+    fn a_cube_around_the_eye_covers_every_pixel_once(
+        yaw in 0.0f32..6.3, pitch in -1.5f32..1.5,
+        eye in (-0.6f32..0.6, -0.6f32..0.6, -0.6f32..0.6),
+        near in prop_oneof![Just(1e-3f32), Just(0.05), Just(0.2)],
+    ) {
+        let (w, h) = (96, 64);
+        let cube = illume::primitives::cube();
+        let eye = Vec3::new(eye.0, eye.1, eye.2);
+        let dir = Vec3::new(yaw.sin() * pitch.cos(), pitch.sin(), yaw.cos() * pitch.cos());
+        let cam = illume::Camera::perspective(eye, eye + dir, 70.0, near, 100.0);
+        let vp = cam.projection(w as f32 / h as f32) * cam.view();
+        let clip: Vec<Vec4> = cube
+            .indices
+            .iter()
+            .flatten()
+            .map(|&i| vp * cube.positions[i as usize].extend(1.0))
+            .collect();
+        let counts = coverage_counts(w, h, &clip, CullMode::None);
+        for (k, &n) in counts.iter().enumerate() {
+            prop_assert_eq!(n, 1, "pixel ({}, {})", k as u32 % w, k as u32 / w);
+        }
     }
 }

@@ -8,9 +8,10 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use super::bin;
 use super::clip::{clip_triangle, ClipVertex, MAX_CLIPPED};
 use super::cluster::{self, ClusterCones, Viewer};
+use super::fan;
 use super::framebuffer::{self, Framebuffer};
 use super::raster::RasterState;
-use super::setup::{self, setup, CullMode, Point, Setup, Shape, Triangle};
+use super::setup::{self, setup_projected, CullMode, Point, Projected, Setup, Shape, Triangle};
 use super::shader::{Shader, Varyings, LANES};
 use super::stats::DrawStats;
 use super::vertex::{self, NO_SCREEN};
@@ -339,16 +340,20 @@ fn front_end<S: Shader>(
             ch.clipped += 1;
             let n = clip_triangle(v, any & !NO_SCREEN, poly);
             let mut kept = false;
-            if n >= 3 {
+            // The polygon's vertices on the grid, convex there ([`fan`]).
+            let mut at = [(0, Projected::default()); MAX_CLIPPED];
+            let pos = poly.map(|v| v.pos);
+            let m = fan::snapped_fan(&pos[..n], width, height, &mut at);
+            if m >= 3 {
                 // One per-face evaluation shared by all pieces of the clipped polygon.
                 let mut face_value = None;
-                // Fan-triangulate the convex polygon; every piece keeps the face's orientation.
-                for j in 1..n - 1 {
-                    let (a, b, c) = (poly[0], poly[j], poly[j + 1]);
+                // Fan-triangulate the convex polygon; every piece keeps its winding.
+                for j in 1..m - 1 {
+                    let (a, b, c) = (at[0], at[j], at[j + 1]);
                     let face = || *face_value.get_or_insert_with(|| shader.face(*idx));
-                    let s = setup(
-                        [a.pos, b.pos, c.pos],
-                        [a.var, b.var, c.var],
+                    let s = setup_projected(
+                        [a.1, b.1, c.1],
+                        || [poly[a.0].var, poly[b.0].var, poly[c.0].var],
                         face,
                         width,
                         height,

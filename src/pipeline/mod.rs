@@ -15,6 +15,7 @@ pub mod bin;
 pub mod clip;
 pub mod cluster;
 mod draw;
+mod fan;
 pub mod framebuffer;
 mod front;
 mod ranges;
