@@ -149,6 +149,22 @@ try {
   matches('the page still renders after the bad OBJ', await compare('teapot-phong.png'));
   await page.click('#message-close');
 
+  // 3b. Issue 45: a dropped OBJ whose normal index wraps tobj's arithmetic (a panic before the
+  // fix) shows its error and leaves the page working.
+  await page.evaluate((text) => {
+    const dt = new DataTransfer();
+    dt.items.add(new File([text], 'wrap.obj', { type: 'text/plain' }));
+    window.dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true, cancelable: true }));
+  }, 'v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nvn 0 0 1\nf 1//6148914691236517206 2//1 3//1\n');
+  await page.waitForFunction(() => window.__illume.message !== '', null, { timeout: 10000 });
+  const wrapMsg = await message();
+  check('a dropped OBJ with a wrapping index shows its error', wrapMsg.includes('wrap.obj:6: face normal index out of bounds'), wrapMsg);
+  check('the model stays after the wrapping OBJ', (await page.evaluate(() => window.__illume.model)) === 'teapot');
+  await andRender(() => page.selectOption('#shading', 'flat'));
+  await andRender(() => page.selectOption('#shading', 'phong'));
+  matches('the page still renders after the wrapping OBJ', await compare('teapot-phong.png'));
+  await page.click('#message-close');
+
   // 4. Drag and drop of a good OBJ (a tetrahedron).
   const tet = 'v 0 1 0\nv -1 -1 1\nv 1 -1 1\nv 0 -1 -1\nf 1 2 3\nf 1 3 4\nf 1 4 2\nf 2 4 3\n';
   await andRender(() => page.evaluate((text) => {
