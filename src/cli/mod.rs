@@ -105,9 +105,9 @@ struct RenderArgs {
     /// Image size as WIDTHxHEIGHT (default: the scene's size, else 800x600).
     #[arg(long, value_parser = parse_size)]
     size: Option<(u32, u32)>,
-    /// Shading frequency for every object: flat (per face), gouraud (per vertex),
-    /// phong (per fragment), auto (per vertex or per fragment, triangle by triangle, within
-    /// --max-error). Default: as the scene says (phong for OBJ files).
+    /// Shading frequency for every object: flat or face (per face), gouraud or vertex (per
+    /// vertex), phong or fragment (per fragment), auto (per vertex or per fragment, triangle
+    /// by triangle, within --max-error). Default: as the scene says (phong for OBJ files).
     #[arg(long)]
     shading: Option<Frequency>,
     /// Reflection model for every lit material: phong, blinn-phong or cook-torrance
