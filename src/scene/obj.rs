@@ -313,7 +313,7 @@ fn locate_obj(text: &str, e: &tobj::LoadError) -> Option<usize> {
         E::TexcoordParseError => ("vt", 1),
         E::FaceParseError | E::InvalidPolygon => ("f", 0),
         E::FaceVertexOutOfBounds | E::FaceTexCoordOutOfBounds | E::FaceNormalOutOfBounds => {
-            return locate_face_out_of_bounds(text)
+            return super::obj_indices::first_index_past_read(text)
         }
         _ => return None,
     };
@@ -335,32 +335,6 @@ fn locate_obj(text: &str, e: &tobj::LoadError) -> Option<usize> {
             }
         })
         .map(|i| i + 1)
-}
-
-fn locate_face_out_of_bounds(text: &str) -> Option<usize> {
-    let mut count = [0i64; 3];
-    for (i, l) in text.lines().enumerate() {
-        let mut it = l.split_whitespace();
-        match it.next() {
-            Some("v") => count[0] += 1,
-            Some("vt") => count[1] += 1,
-            Some("vn") => count[2] += 1,
-            Some("f") => {
-                for c in it {
-                    for (k, x) in c.split('/').enumerate().take(3) {
-                        if let Ok(idx) = x.parse::<i64>() {
-                            let n = count[k];
-                            if idx > n || idx < -n || idx == 0 {
-                                return Some(i + 1);
-                            }
-                        }
-                    }
-                }
-            }
-            _ => {}
-        }
-    }
-    None
 }
 
 fn locate_nonfinite(text: &str) -> Option<usize> {

@@ -16,42 +16,76 @@ const PLURALS: [&str; 3] = ["vertices", "texture coordinates", "normals"];
 /// the bound). Indices that do not parse as integers are left to tobj's own error.
 pub(crate) fn check_face_indices(text: &str) -> Result<(), (usize, String)> {
     let totals = count_elements(text);
+    scan_indices(text, |line, k, i, seen| {
+        if in_range(i, seen, totals[k]) {
+            return Ok(());
+        }
+        let (count, place) = if i < 0 {
+            (seen, "before this line")
+        } else {
+            (totals[k], "in the file")
+        };
+        Err((
+            line,
+            format!(
+                "face {} index out of bounds ({i}; {count} {} {place})",
+                KINDS[k], PLURALS[k]
+            ),
+        ))
+    })
+}
+
+/// The line of the first face index past the elements read before it (where tobj, which
+/// checks a face against what it has read, reports one out of bounds).
+pub(crate) fn first_index_past_read(text: &str) -> Option<usize> {
+    scan_indices(text, |line, _, i, seen| {
+        if in_range(i, seen, seen) {
+            Ok(())
+        } else {
+            Err(line)
+        }
+    })
+    .err()
+}
+
+/// Calls `visit(line, kind, index, read)` for every integer index of every `f` and `l` line,
+/// in order, with `read` the elements of that kind (`v`, `vt`, `vn`: 0, 1, 2) on the lines
+/// before; stops at the first `Err`.
+fn scan_indices<E>(
+    text: &str,
+    mut visit: impl FnMut(usize, usize, i128, usize) -> Result<(), E>,
+) -> Result<(), E> {
     let mut seen = [0usize; 3];
     for (n, line) in text.lines().enumerate() {
         let mut words = line.split_whitespace();
         match words.next() {
-            Some("v") => seen[0] += 1,
-            Some("vt") => seen[1] += 1,
-            Some("vn") => seen[2] += 1,
             Some("f") | Some("l") => {
                 for vertex in words {
                     for (k, part) in vertex.split('/').enumerate().take(3) {
-                        let Ok(i) = part.parse::<i128>() else {
-                            continue;
-                        };
-                        if !in_range(i, seen[k], totals[k]) {
-                            return Err((
-                                n + 1,
-                                if i < 0 {
-                                    format!(
-                                        "face {} index out of bounds ({i}; {} {} before this line)",
-                                        KINDS[k], seen[k], PLURALS[k]
-                                    )
-                                } else {
-                                    format!(
-                                        "face {} index out of bounds ({i}; {} {} in the file)",
-                                        KINDS[k], totals[k], PLURALS[k]
-                                    )
-                                },
-                            ));
+                        if let Ok(i) = part.parse::<i128>() {
+                            visit(n + 1, k, i, seen[k])?;
                         }
                     }
                 }
             }
-            _ => {}
+            word => {
+                if let Some(k) = element_kind(word) {
+                    seen[k] += 1;
+                }
+            }
         }
     }
     Ok(())
+}
+
+/// The element kind a line's first word declares: `v` 0, `vt` 1, `vn` 2.
+fn element_kind(word: Option<&str>) -> Option<usize> {
+    match word {
+        Some("v") => Some(0),
+        Some("vt") => Some(1),
+        Some("vn") => Some(2),
+        _ => None,
+    }
 }
 
 /// Whether OBJ index `i` names one of `total` elements, `seen` of them read before its line:
@@ -68,11 +102,8 @@ fn in_range(i: i128, seen: usize, total: usize) -> bool {
 fn count_elements(text: &str) -> [usize; 3] {
     let mut counts = [0; 3];
     for line in text.lines() {
-        match line.split_whitespace().next() {
-            Some("v") => counts[0] += 1,
-            Some("vt") => counts[1] += 1,
-            Some("vn") => counts[2] += 1,
-            _ => {}
+        if let Some(k) = element_kind(line.split_whitespace().next()) {
+            counts[k] += 1;
         }
     }
     counts
