@@ -79,7 +79,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             m => mode = m.parse().map_err(|e| format!("{m}: {e}"))?,
         }
     }
-    let scene = Scene::load(std::path::Path::new(&mesh))?;
+    // Normals averaged over every face around a vertex, as the peers make them.
+    let smooth = illume::internals::scene::obj::ObjOptions {
+        crease_deg: 180.0,
+        ..Default::default()
+    };
+    let scene = Scene::load_with(std::path::Path::new(&mesh), &smooth)?;
     let opts = RenderOptions {
         width: 1920,
         height: 1080,

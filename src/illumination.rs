@@ -76,6 +76,72 @@ pub fn light_contribution(material: &Material, light: &Light, p: Vec3, n: Vec3, 
     }
 }
 
+/// The three terms of eq. 16.14 apart, each with its coefficient: `ambient = Ia·ka`,
+/// `diffuse = Σ Ip·f·kd·(N·L)` and `specular = Σ Ip·f·S`. Every model is linear in `ka`,
+/// `kd` and `ks`, so a texture that scales a coefficient at a pixel scales its term
+/// ([`Terms::modulated`]); this is how per-vertex and per-face shading take texture maps
+/// sampled per fragment (OpenGL's modulate with a separate specular colour).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Terms {
+    /// `Ia·ka` (zero for an unlit material).
+    pub ambient: Vec3,
+    /// The diffuse sum with `kd` (the constant colour `kd` for an unlit material).
+    pub diffuse: Vec3,
+    /// The specular sum with `ks`.
+    pub specular: Vec3,
+}
+
+impl Terms {
+    /// `ambient·fa + diffuse·fd + specular·fs` for the factors `[fa, fd, fs]`, made safe to
+    /// store as [`shade`]'s result is.
+    #[inline]
+    pub fn modulated(&self, [fa, fd, fs]: [Vec3; 3]) -> Vec3 {
+        sanitize(self.ambient * fa + self.diffuse * fd + self.specular * fs)
+    }
+}
+
+/// [`shade`]'s equation with its three terms kept apart (same arguments and conventions).
+pub fn shade_terms(material: &Material, lighting: &Lighting, p: Vec3, n: Vec3, v: Vec3) -> Terms {
+    if let Reflection::Unlit = material.model {
+        return Terms {
+            diffuse: sanitize(material.kd),
+            ..Default::default()
+        };
+    }
+    let mut t = Terms {
+        ambient: lighting.ambient * material.ka,
+        ..Default::default()
+    };
+    let Some(n) = n.try_normalize() else {
+        return t;
+    };
+    let v = unit_or_zero(v);
+    for light in &lighting.lights {
+        match light {
+            Light::Area(area) => {
+                let mut phi = area.projected_solid_angle(p, n);
+                if material.two_sided {
+                    phi += area.projected_solid_angle(p, -n);
+                }
+                t.diffuse += material.kd * area.radiance * phi;
+                if material.has_specular() && v != Vec3::ZERO {
+                    area.for_each_incident(p, |inc| {
+                        t.specular += inc.intensity * material.response(n, inc.l, v).specular;
+                    });
+                }
+            }
+            other => {
+                if let Some(inc) = other.incident(p) {
+                    let r = material.response(n, inc.l, v);
+                    t.diffuse += inc.intensity * material.kd * r.diffuse;
+                    t.specular += inc.intensity * r.specular;
+                }
+            }
+        }
+    }
+    t
+}
+
 /// Makes a colour safe to store: NaN → 0, negative → 0, +inf → `f32::MAX`.
 pub fn sanitize(c: Vec3) -> Vec3 {
     let f = |x: f32| {
@@ -424,5 +490,67 @@ mod tests {
     fn sanitize_clamps() {
         let c = sanitize(Vec3::new(f32::NAN, f32::INFINITY, -1.0));
         assert_eq!(c, Vec3::new(0.0, f32::MAX, 0.0));
+    }
+    /// The terms at N = L = V under one point light: ambient Ia·ka, diffuse Ip·kd, specular
+    /// Ip·ks (the closed form of `facing_light_and_viewer_gives_ka_kd_ks_sum`, term by term),
+    /// and their sum is `shade` for Phong, Cook–Torrance, Lambert, unlit and an area light.
+    #[test]
+    fn terms_split_the_equation() {
+        let ka = Vec3::new(0.1, 0.2, 0.3);
+        let kd = Vec3::new(0.5, 0.4, 0.3);
+        let ks = Vec3::new(0.3, 0.3, 0.2);
+        let ip = Vec3::new(1.0, 0.9, 0.8);
+        let l = lit(vec![point(Vec3::new(0.0, 0.0, 7.0), ip)]);
+        let m = Material::phong(ka, kd, ks, 32.0);
+        let t = shade_terms(&m, &l, Vec3::ZERO, Vec3::Z, Vec3::Z);
+        assert!(close(t.ambient, Vec3::splat(0.2) * ka, 1e-6));
+        assert!(close(t.diffuse, ip * kd, 1e-6));
+        assert!(close(t.specular, ip * ks, 1e-5));
+        let half = Vec3::splat(0.5);
+        assert!(close(
+            t.modulated([Vec3::ONE, half, Vec3::ZERO]),
+            t.ambient + t.diffuse * 0.5,
+            1e-6
+        ));
+        let area = Light::Area(AreaLight {
+            shape: AreaShape::Rect {
+                corner: Vec3::new(-0.5, 2.0, -0.5),
+                edge_u: Vec3::X,
+                edge_v: Vec3::Z,
+            },
+            radiance: Vec3::splat(3.0),
+            samples: 16,
+            two_sided: true,
+        });
+        let ct = Material {
+            model: Reflection::CookTorrance(CookTorrance {
+                roughness: 0.3,
+                distribution: Distribution::Beckmann,
+                fresnel: Fresnel::Dielectric { ior: 1.5 },
+                fresnel_approx: Default::default(),
+                geometry: Geometry::CookTorrance,
+            }),
+            ..Material::phong(ka, kd, ks, 1.0)
+        };
+        for (m, l) in [
+            (m.clone(), lit(vec![point(Vec3::new(1.0, 3.0, 2.0), ip)])),
+            (ct, lit(vec![point(Vec3::new(1.0, 3.0, 2.0), ip), area])),
+            (
+                Material {
+                    model: Reflection::Lambert,
+                    ..m.clone()
+                },
+                l.clone(),
+            ),
+            (Material::unlit(kd), l.clone()),
+        ] {
+            let (p, n, v) = (
+                Vec3::new(0.1, 0.0, 0.2),
+                Vec3::new(0.1, 1.0, 0.2),
+                Vec3::new(0.3, 1.0, 0.5),
+            );
+            let sum = shade_terms(&m, &l, p, n, v).modulated([Vec3::ONE; 3]);
+            assert!(close(sum, shade(&m, &l, p, n, v), 1e-5), "{:?}", m.model);
+        }
     }
 }

@@ -50,6 +50,7 @@ mod simd;
 pub mod brdf;
 mod illumination;
 pub mod light;
+pub mod texture;
 // The rasterizer, the scene, the shading frequencies, rendering.
 mod pipeline;
 pub mod reference;
@@ -69,7 +70,7 @@ pub use error::{Error, Result};
 pub use illumination::shade;
 pub use light::{Light, Lighting};
 pub use metrics::{compare, ErrorStats};
-pub use output::Image;
+pub use output::{Exposure, Image, ToneMap};
 pub use pipeline::{CullMode, DrawStats, Framebuffer, RasterState, Shader, Varyings};
 pub use render::{render, render_frame, FrameStats, RenderOptions, Renderer};
 pub use scene::{primitives, Camera, Frequency, Mesh, Object, Projection, Scene};

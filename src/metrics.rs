@@ -80,6 +80,53 @@ pub fn compare(
     s
 }
 
+/// Errors of float (scene-referred) values, unclamped: for EXR and HDR images.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct FloatErrorStats {
+    /// Pixels compared.
+    pub pixels: u64,
+    /// Root-mean-square error over channels.
+    pub rmse: f64,
+    /// Largest absolute channel error.
+    pub max_abs: f64,
+    /// RMSE divided by the reference's mean channel value.
+    pub relative_rmse: f64,
+    /// 10·log10(peak² / MSE), peak = the reference's largest channel value.
+    pub psnr_peak: f64,
+}
+
+/// Compares the values of `img` and `reference` as they are (no clamp, no encode).
+pub fn compare_float(img: &Image, reference: &Image) -> FloatErrorStats {
+    assert_eq!((img.width, img.height), (reference.width, reference.height));
+    let (mut se, mut sum, mut peak, mut max_abs) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    for (p, q) in img.pixels.iter().zip(&reference.pixels) {
+        for k in 0..3 {
+            let d = p[k] as f64 - q[k] as f64;
+            se += d * d;
+            max_abs = max_abs.max(d.abs());
+            sum += q[k] as f64;
+            peak = peak.max(q[k] as f64);
+        }
+    }
+    let n = (img.pixels.len() * 3).max(1) as f64;
+    let mse = se / n;
+    FloatErrorStats {
+        pixels: img.pixels.len() as u64,
+        rmse: mse.sqrt(),
+        max_abs,
+        relative_rmse: if sum > 0.0 {
+            mse.sqrt() / (sum / n)
+        } else {
+            f64::NAN
+        },
+        psnr_peak: if mse == 0.0 {
+            f64::INFINITY
+        } else {
+            10.0 * (peak * peak / mse).log10()
+        },
+    }
+}
+
 fn clamp01(c: Vec3) -> Vec3 {
     c.clamp(Vec3::ZERO, Vec3::ONE)
 }
@@ -114,5 +161,18 @@ mod tests {
         );
         assert_eq!((c.pixels, c.coverage_mismatch), (1, 1));
         assert_eq!(c.rmse, 0.0);
+    }
+
+    #[test]
+    fn float_errors_are_unclamped() {
+        // Values 3 and 5 against 4 and 4: errors 1 and 1, MSE 1, mean 4, peak 4.
+        let s = compare_float(&img(&[3.0, 5.0]), &img(&[4.0, 4.0]));
+        assert_eq!((s.rmse, s.max_abs, s.relative_rmse), (1.0, 1.0, 0.25));
+        assert!((s.psnr_peak - 10.0 * 16f64.log10()).abs() < 1e-12);
+        // Clamped, both would read 1 everywhere.
+        assert_eq!(
+            compare(&img(&[3.0, 5.0]), &img(&[4.0, 4.0]), None, None).rmse,
+            0.0
+        );
     }
 }

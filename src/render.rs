@@ -14,7 +14,9 @@ use crate::pipeline::{
 };
 use crate::scene::{Frequency, Mesh, Scene};
 use crate::shading::{
-    prefers_fragments, AutoShader, PerFaceShader, PerFragmentShader, PerVertexShader, SurfaceInputs,
+    prefers_fragments, AutoShader, PerFaceShader, PerFragmentShader, PerVertexShader,
+    SurfaceInputs, TexturedFaceShader, TexturedFragmentShader, TexturedInputs,
+    TexturedVertexShader,
 };
 
 /// Size and overrides for a render.
@@ -82,6 +84,11 @@ struct ObjectDraw {
     ranges: IndexRanges,
     /// The mesh's cluster cones ([`ClusterCones`]).
     cones: ClusterCones,
+    /// Whether the object's texture maps apply (it has some, and the mesh has texture
+    /// coordinates).
+    textured: bool,
+    /// World-space tangents for the object's normal map (empty without one).
+    tangents: Vec<glam::Vec4>,
 }
 
 /// A scene prepared for repeated frames: world-space meshes and a framebuffer.
@@ -116,6 +123,11 @@ impl<'s> Renderer<'s> {
                     ranges: IndexRanges::new(mesh.positions.len(), &mesh.indices),
                     cones: ClusterCones::new(&mesh.positions, &mesh.indices),
                     frequency: opts.shading.or(o.shading).unwrap_or(scene.shading),
+                    textured: !o.textures.is_empty() && mesh.uvs.is_some(),
+                    tangents: match o.textures.normal {
+                        Some(_) => crate::scene::tangents::tangents(&mesh).unwrap_or_default(),
+                        None => Vec::new(),
+                    },
                     material: match opts.reflection {
                         Some(k) => o.material.with_model(k),
                         None => o.material.clone(),
@@ -183,6 +195,25 @@ impl<'s> Renderer<'s> {
                 .with_clusters(&obj.cones, viewer);
             let inputs = SurfaceInputs::new(mesh, &obj.material, self.scene, self.view_proj);
             let (buffers, fb) = (&mut self.buffers, &mut self.fb);
+            if obj.textured {
+                let t = TexturedInputs {
+                    surface: inputs,
+                    uvs: mesh.uvs.as_deref().unwrap_or_default(),
+                    tangents: &obj.tangents,
+                    textures: &self.scene.objects[i].textures,
+                    width: w,
+                    height: h,
+                };
+                let s = match obj.frequency {
+                    Frequency::Face => draw(buffers, fb, &TexturedFaceShader(t), &call),
+                    Frequency::Vertex => draw(buffers, fb, &TexturedVertexShader(t), &call),
+                    Frequency::Fragment | Frequency::Auto => {
+                        draw(buffers, fb, &TexturedFragmentShader(t), &call)
+                    }
+                };
+                stats.draw.add(&s);
+                continue;
+            }
             let s = match obj.frequency {
                 Frequency::Face => draw(buffers, fb, &PerFaceShader(inputs), &call),
                 Frequency::Vertex => draw(buffers, fb, &PerVertexShader::new(inputs), &call),

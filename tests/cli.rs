@@ -347,11 +347,22 @@ fn awkward_but_legal_inputs_render() {
     let d = t.path();
     std::fs::write(d.join("tex.mtl"), "newmtl m\nKd 1 0 0\nmap_Kd gone.png\n").unwrap();
     let tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+    // Issue 38: a map whose image is missing is an error naming the MTL line and the file.
+    let input = d.join("tex.obj");
+    std::fs::write(&input, format!("mtllib tex.mtl\n{tri}usemtl m\nf 1 2 3\n")).unwrap();
+    let out = d.join("tex.png");
+    let o = illume(&[
+        "render",
+        input.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_clean_failure(
+        &o,
+        "tex.mtl:3: map_Kd gone.png: cannot read the image",
+        &out,
+    );
     for (name, body) in [
-        (
-            "tex.obj",
-            format!("mtllib tex.mtl\n{tri}usemtl m\nf 1 2 3\n"),
-        ),
         (
             "degen.obj",
             format!("{tri}v 2 0 0\nf 1 2 3\nf 1 2 4\nf 2 2 2\n"),

@@ -19,3 +19,4 @@ mod obj;
 mod props;
 mod regressions;
 mod sweep;
+mod textures;

@@ -51,8 +51,8 @@ fn generated_normals_are_unit_and_outward() {
 fn mtl_maps_onto_phong() {
     let objs = load_obj_file(Path::new("models/spot/spot_textured.obj"), false).unwrap();
     let m = &objs[0].material;
-    // spot.mtl: Ka 1 1 1, Kd 1 1 1, Ks 0.1 0.1 0.1, Ns 32, illum 2.
-    assert_eq!(m.ka, Vec3::ONE);
+    // spot.mtl: Ka 1 1 1 (ignored: ka = 0.1·Kd), Kd 1 1 1, Ks 0.1 0.1 0.1, Ns 32, illum 2.
+    assert_eq!(m.ka, Vec3::splat(0.1));
     assert_eq!(m.kd, Vec3::ONE);
     assert_eq!(m.ks, Vec3::splat(0.1));
     assert!(matches!(m.model, Reflection::Phong { n, .. } if n == 32.0));

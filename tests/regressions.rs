@@ -199,8 +199,7 @@ fn missing_mtl_and_texture() {
         b"mtllib /dev/zero\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
     );
     assert!(e.contains("not a regular file"), "{e}");
-    // illume never reads textures (no texture mapping), so a missing map_Kd is not an error:
-    // the material's Kd is used.
+    // Textures are read (issue 38): a missing map_Kd is an error naming the MTL's line.
     std::fs::write(
         t.file("tex.mtl"),
         "newmtl m\nKd 1 0 0\nmap_Kd no-such.png\n",
@@ -212,8 +211,11 @@ fn missing_mtl_and_texture() {
         "mtllib tex.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl m\nf 1 2 3\n",
     )
     .unwrap();
-    let objs = obj::load_obj_file(&p, false).unwrap();
-    assert_eq!(objs[0].material.kd, Vec3::X);
+    let e = obj::load_obj_file(&p, false).unwrap_err().to_string();
+    assert!(
+        e.contains("tex.mtl:3: map_Kd no-such.png: cannot read the image"),
+        "{e}"
+    );
 }
 
 #[test]

@@ -183,6 +183,26 @@ fn obj_with_its_mtl_uses_the_file_material() {
     assert_ne!(px(&r, 16, 16), [255, 0, 0, 255]);
 }
 
+/// Issue 38: an OBJ with its MTL and image, given to the page, renders textured. Unlit Kd 1
+/// under a one-texel map of sRGB (188, 255, 0): the pixel shows the texel's codes again.
+#[wasm_bindgen_test]
+fn obj_with_its_mtl_and_image_renders_textured() {
+    let mut r = WebRenderer::new();
+    r.set_size(33, 33).unwrap();
+    r.add_mtl("t.mtl", b"newmtl t\nillum 0\nKd 1 1 1\nmap_Kd texel.png\n");
+    let quad = b"mtllib t.mtl\nusemtl t\nv -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\n\
+                 vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nf 1/1 2/2 3/3 4/4\n";
+    r.load_obj("quad.obj", quad).unwrap();
+    assert!(r.warning().contains("texel.png"), "{}", r.warning());
+    r.render().unwrap();
+    assert_eq!(px(&r, 16, 16), [255, 255, 255, 255]); // the image was not given: untextured
+    r.add_mtl("texel.png", include_bytes!("data/texel-188-255-0.png"));
+    r.load_obj("quad.obj", quad).unwrap();
+    assert_eq!(r.warning(), "");
+    r.render().unwrap();
+    assert_eq!(px(&r, 16, 16), [188, 255, 0, 255]);
+}
+
 #[wasm_bindgen_test]
 fn every_builtin_renders_and_orbit_returns_to_the_same_pixels() {
     let mut r = WebRenderer::new();

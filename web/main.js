@@ -214,7 +214,8 @@ async function loadFiles(fileList) {
     return;
   }
   const mtls = [];
-  for (const f of files.filter((f) => /\.mtl$/i.test(f.name))) {
+  // Material libraries and the texture images they name.
+  for (const f of files.filter((f) => /\.(mtl|png|jpe?g)$/i.test(f.name))) {
     mtls.push([f.name, new Uint8Array(await f.arrayBuffer())]);
   }
   const f = objs[0];

@@ -218,7 +218,7 @@ beside() {
   local m="$1" mode="$2" obj="$3" c0 c1 c rtt fma rc0=0 rc1=0 pid so0 so1 se0 se1
   read -r c0 c1 _ <<< "$CPUS"
   local cmd=("$ILLUME" render "$obj" --size ${W}x${H} --shading "$mode" --threads 1
-    --frames "$FRAMES" --stats --linear)
+    --frames "$FRAMES" --stats --linear --crease 180)
   for c in "$c0" "$c1"; do
     run illume-alone "$m" "$mode" 1 -- taskset -c "$c" "${cmd[@]}" -o "$SCRATCH/img/alone.png"
   done
@@ -242,8 +242,9 @@ for m in "${MESHES[@]}"; do
     for rep in $(seq "$REPEAT"); do
       for t in 1 2; do
         img="$SCRATCH/img/${name}_${mode}_t${t}"
+        # --crease 180: normals averaged over every face around a vertex, as the peers do.
         run illume "$name" "$mode" "$t" -- "$ILLUME" render "$obj" --size ${W}x${H} --shading "$mode" \
-          --threads "$t" --frames "$FRAMES" --stats --linear -o "${img}_illume.png"
+          --threads "$t" --frames "$FRAMES" --stats --linear --crease 180 -o "${img}_illume.png"
         # LP_NUM_THREADS=0: everything on the calling thread; =1: one raster thread + the
         # calling thread (vertex work, binning) = 2 threads
         run llvmpipe "$name" "$mode" "$t" -- env LP_NUM_THREADS=$((t - 1)) "$PY" "$RENDER_PY" \

@@ -34,8 +34,10 @@ enum Command {
     /// Time every shading frequency against the analytic reference: scenes × tessellation ×
     /// frequency × resolution → sweep.csv, sweep.json and speed-vs-error charts (SVG, PNG).
     Sweep(SweepArgs),
-    /// Print the error metrics (RMSE, max, PSNR linear/sRGB, fraction off by > 1/255) of
-    /// A against B, two PNG files of the same size (their 8-bit values read as sRGB).
+    /// Print the error metrics of A against B, two images of the same size. PNG/JPEG (8-bit
+    /// values read as sRGB): RMSE, max, PSNR linear/sRGB, fraction off by > 1/255 on clamped
+    /// values. When either is EXR or HDR: RMSE, max, relative RMSE and peak PSNR of the float
+    /// values, unclamped.
     Compare(CompareArgs),
 }
 
@@ -99,9 +101,23 @@ struct RenderArgs {
     /// An `.obj` mesh (rendered in the common scene: camera fitted to its bounding sphere,
     /// one white directional light) or a `.toml` scene file. Without it, the built-in showcase.
     input: Option<PathBuf>,
-    /// Output PNG file.
+    /// Output file: .png (8-bit sRGB, after --exposure and --tonemap), or .exr (OpenEXR,
+    /// 32-bit float) or .hdr (Radiance RGBE) with the renderer's linear values, unclamped and
+    /// untouched by --exposure and --tonemap.
     #[arg(short, long, default_value = "illume.png")]
     output: PathBuf,
+    /// Exposure in stops for the PNG: +1 doubles every linear value before the tone map.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    exposure: f32,
+    /// Tone map for the PNG after the exposure: none (clamp at 1, as the textbook figures),
+    /// reinhard (c/(1+c)) or aces (Narkowicz's filmic fit).
+    #[arg(long, default_value = "none")]
+    tonemap: illume::ToneMap,
+    /// Crease angle in degrees of the normals generated for OBJ meshes without `vn`:
+    /// vertices at one position share a normal, averaged over the faces within this angle
+    /// of each other (180: smooth everywhere; 0: faceted). Scene files may set their own.
+    #[arg(long, default_value_t = 60.0)]
+    crease: f32,
     /// Image size as WIDTHxHEIGHT (default: the scene's size, else 800x600).
     #[arg(long, value_parser = parse_size)]
     size: Option<(u32, u32)>,
@@ -260,30 +276,21 @@ fn sweep(a: SweepArgs) -> Result<(), String> {
 }
 
 fn compare(a: CompareArgs) -> Result<(), String> {
-    let load = |p: &PathBuf| -> Result<illume::Image, String> {
-        let img = image::open(p)
-            .map_err(|e| format!("{}: {e}", p.display()))?
-            .to_rgb8();
-        let pixels = img
-            .pixels()
-            .map(|px| {
-                glam::Vec3::from(
-                    px.0.map(|c| illume::internals::output::srgb_to_linear(c as f32 / 255.0)),
-                )
-            })
-            .collect();
-        Ok(illume::Image {
-            width: img.width(),
-            height: img.height(),
-            pixels,
-        })
-    };
-    let (x, y) = (load(&a.a)?, load(&a.b)?);
+    let load = |p: &PathBuf| illume::Image::load(p).map_err(|e| e.to_string());
+    let ((x, fx), (y, fy)) = (load(&a.a)?, load(&a.b)?);
     if (x.width, x.height) != (y.width, y.height) {
         return Err(format!(
             "sizes differ: {}x{} against {}x{}",
             x.width, x.height, y.width, y.height
         ));
+    }
+    if fx || fy {
+        let s = illume::internals::metrics::compare_float(&x, &y);
+        println!(
+            "pixels {}  rmse {:.6e}  max_abs {:.6e}  relative_rmse {:.6e}  psnr_peak {:.2} dB (float values, unclamped)",
+            s.pixels, s.rmse, s.max_abs, s.relative_rmse, s.psnr_peak
+        );
+        return Ok(());
     }
     let s = illume::internals::metrics::compare(&x, &y, None, None);
     println!(
@@ -319,8 +326,29 @@ fn render_in_pool(a: &RenderArgs) -> Result<(), String> {
     if a.frames == 0 {
         return Err("--frames must be at least 1".into());
     }
+    if !(0.0..=180.0).contains(&a.crease) {
+        return Err(format!(
+            "--crease: must be in 0..=180 degrees, got {}",
+            a.crease
+        ));
+    }
+    if !a.exposure.is_finite() || a.exposure.abs() > 64.0 {
+        return Err(format!(
+            "--exposure: must be within ±64 stops, got {}",
+            a.exposure
+        ));
+    }
+    let float = illume::internals::output::FloatFormat::of(&a.output);
+    let exposure = illume::Exposure {
+        ev: a.exposure,
+        tone: a.tonemap,
+    };
+    let obj = illume::internals::scene::obj::ObjOptions {
+        crease_deg: a.crease,
+        ..Default::default()
+    };
     let scene = match &a.input {
-        Some(p) => Scene::load(p).map_err(|e| e.to_string())?,
+        Some(p) => Scene::load_with(p, &obj).map_err(|e| e.to_string())?,
         None => Scene::showcase(),
     };
     let (width, height) = a.size.or(scene.size).unwrap_or((800, 600));
@@ -338,11 +366,20 @@ fn render_in_pool(a: &RenderArgs) -> Result<(), String> {
     let frames = r.frames(warmup, a.frames);
     let peak_rss_kb = peak_rss_kb();
     let t = illume::internals::Instant::now();
-    let rgb = r.framebuffer().to_rgb8(a.linear);
-    let png = illume::internals::output::encode_png(width, height, &rgb, &a.output)
-        .map_err(|e| e.to_string())?;
+    let bytes = match float {
+        Some(format) => r.image().encode_float(format, &a.output),
+        None => {
+            let rgb = if exposure.is_identity() {
+                r.framebuffer().to_rgb8(a.linear)
+            } else {
+                r.image().exposed(&exposure).to_rgb8(a.linear)
+            };
+            illume::internals::output::encode_png(width, height, &rgb, &a.output)
+        }
+    }
+    .map_err(|e| e.to_string())?;
     let encode_ms = t.elapsed().as_secs_f64() * 1e3;
-    illume::internals::output::write_atomic(&a.output, &png).map_err(|e| e.to_string())?;
+    illume::internals::output::write_atomic(&a.output, &bytes).map_err(|e| e.to_string())?;
     if a.stats {
         let threads = rayon::current_num_threads();
         let line = serde_json_line(&frames, encode_ms, peak_rss_kb, threads, a, width, height);

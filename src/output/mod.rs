@@ -1,8 +1,12 @@
 //! Resolve and encode: linear RGB → 8-bit sRGB (or linear) → PNG, written atomically.
 
+mod hdr;
 mod png;
+mod tonemap;
 
+pub use hdr::FloatFormat;
 pub use png::{encode_png, write_atomic};
+pub use tonemap::{Exposure, ToneMap};
 
 use glam::Vec3;
 
@@ -133,6 +137,15 @@ impl Image {
             }
         }
         out
+    }
+
+    /// The display image under `exposure` (values in [0, 1]; see [`Exposure::apply`]).
+    pub fn exposed(&self, exposure: &Exposure) -> Image {
+        Image {
+            width: self.width,
+            height: self.height,
+            pixels: self.pixels.iter().map(|&p| exposure.apply(p)).collect(),
+        }
     }
 
     /// Writes a PNG (sRGB unless `linear`) via a temporary file renamed into place, so a

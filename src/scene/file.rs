@@ -17,6 +17,7 @@ use crate::error::{Error, Result};
 use crate::light::{Light, Lighting};
 use crate::pipeline::CullMode;
 use crate::scene::Frequency;
+use crate::texture::{Encoding, Texture, TextureMap};
 
 /// A number (uniform) or `[x, y, z]`.
 #[derive(Clone, Copy, Debug, Deserialize)]
@@ -83,6 +84,13 @@ struct ObjectSpec {
     material: Option<MaterialRef>,
     #[serde(default)]
     flat_normals: bool,
+    /// Crease angle (degrees) of the normals generated for an OBJ without `vn`.
+    crease: Option<f32>,
+    /// Texture maps (image files relative to the scene file), replacing the MTL's.
+    kd_map: Option<PathBuf>,
+    ks_map: Option<PathBuf>,
+    ka_map: Option<PathBuf>,
+    normal_map: Option<PathBuf>,
     shading: Option<Frequency>,
     translate: Option<[f32; 3]>,
     rotate: Option<[f32; 3]>,
@@ -91,6 +99,12 @@ struct ObjectSpec {
 
 /// Loads and validates a scene file.
 pub fn load(path: &Path) -> Result<Scene> {
+    load_with(path, &obj::ObjOptions::default())
+}
+
+/// [`load`] with the OBJ options for meshes that do not set their own (`crease`,
+/// `flat-normals`).
+pub fn load_with(path: &Path, defaults: &obj::ObjOptions) -> Result<Scene> {
     // Regular files of bounded size only (see `read_input`); text must be UTF-8.
     let bytes = super::read_input(path)?;
     let text = String::from_utf8(bytes).map_err(|e| {
@@ -101,11 +115,16 @@ pub fn load(path: &Path) -> Result<Scene> {
             message: "not UTF-8 text".into(),
         }
     })?;
-    parse(&text, path)
+    parse_with(&text, path, defaults)
 }
 
 /// Parses scene text; `path` locates relative mesh paths and names the file in errors.
 pub fn parse(text: &str, path: &Path) -> Result<Scene> {
+    parse_with(text, path, &obj::ObjOptions::default())
+}
+
+/// [`parse`] with default OBJ options.
+pub fn parse_with(text: &str, path: &Path, defaults: &obj::ObjOptions) -> Result<Scene> {
     let perr = |line: Option<usize>, message: String| Error::Parse {
         path: path.to_path_buf(),
         line,
@@ -146,7 +165,18 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene> {
             }
             (None, None) => return Err(perr(None, format!("{what}: needs mesh or primitive"))),
             (Some(mesh), None) => {
-                let parts = obj::load_obj_file(&obj::resolve(&base, mesh), o.flat_normals)?;
+                let opts = obj::ObjOptions {
+                    flat: o.flat_normals || defaults.flat,
+                    crease_deg: o.crease.unwrap_or(defaults.crease_deg),
+                    ..*defaults
+                };
+                if let Some(c) = o.crease.filter(|c| !(0.0..=180.0).contains(c)) {
+                    return Err(perr(
+                        key_line(text, i, "crease"),
+                        format!("{what}.crease: must be in 0..=180 degrees, got {c}"),
+                    ));
+                }
+                let parts = obj::load_obj_file_with(&obj::resolve(&base, mesh), &opts)?;
                 for part in &parts {
                     let m = &part.mesh;
                     memory.add(m.positions.len() as u64, m.triangle_count() as u64, true);
@@ -165,10 +195,33 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene> {
                     material: obj::default_material(),
                     transform: Mat4::IDENTITY,
                     shading: None,
+                    textures: Default::default(),
                 }]
             }
         };
         name_parts(&mut parts, o, &what, material.as_ref(), transform_of(o));
+        for (key, file, slot) in [
+            ("kd-map", &o.kd_map, 0),
+            ("ks-map", &o.ks_map, 1),
+            ("ka-map", &o.ka_map, 2),
+            ("normal-map", &o.normal_map, 3),
+        ] {
+            let Some(file) = file else { continue };
+            let encoding = if slot == 3 {
+                Encoding::Linear
+            } else {
+                Encoding::Srgb
+            };
+            let map = super::read_input(&obj::resolve(&base, file))
+                .map_err(|e| e.to_string())
+                .and_then(|b| Texture::decode(&b, encoding))
+                .map_err(|e| perr(key_line(text, i, key), format!("{what}.{key}: {e}")))?;
+            let map = TextureMap::new(map);
+            for part in &mut parts {
+                let t = &mut part.textures;
+                *[&mut t.kd, &mut t.ks, &mut t.ka, &mut t.normal][slot] = Some(map.clone());
+            }
+        }
         objects.extend(parts);
     }
 
@@ -331,6 +384,24 @@ fn name_parts(
         part.transform = transform;
         part.shading = o.shading;
     }
+}
+
+/// The 1-based line of `key = …` inside the `index`-th `[[object]]` table of `text`.
+fn key_line(text: &str, index: usize, key: &str) -> Option<usize> {
+    let mut seen = 0usize;
+    let mut inside = false;
+    for (n, line) in text.lines().enumerate() {
+        let t = line.trim();
+        if t.starts_with('[') {
+            inside = t.starts_with("[[object]]") && {
+                seen += 1;
+                seen == index + 1
+            };
+        } else if inside && t.split('=').next().map(str::trim) == Some(key) {
+            return Some(n + 1);
+        }
+    }
+    None
 }
 
 /// Largest stacks/slices/divisions accepted for a primitive (4096² ≈ 33M triangles; the

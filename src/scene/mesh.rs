@@ -47,6 +47,118 @@ impl Mesh {
             .collect();
     }
 
+    /// Smooth normals **welded by position** with a crease angle, as a modelling tool's
+    /// importer makes them: vertices at the same position (a patch border, a UV seam) share
+    /// their normal, which at each corner is the area-weighted sum of the face normals around
+    /// that position whose angle to the corner's own face is at most `crease_deg`. A vertex
+    /// whose corners get different normals (it sits on a crease) is split into one vertex per
+    /// normal. `crease_deg ≥ 180` sums every face around the position, in face order, so a
+    /// mesh without duplicate positions gets exactly [`Mesh::compute_smooth_normals`]'s
+    /// normals; `0` keeps only coplanar neighbours (faceted). NaN counts as 180.
+    pub fn with_welded_normals(&self, crease_deg: f32) -> Mesh {
+        let key = |p: Vec3| (p + Vec3::ZERO).to_array().map(f32::to_bits); // −0 → +0
+        let mut group_of = Vec::with_capacity(self.positions.len());
+        let mut groups = std::collections::HashMap::with_capacity(self.positions.len());
+        for &p in &self.positions {
+            let next = groups.len() as u32;
+            group_of.push(*groups.entry(key(p)).or_insert(next));
+        }
+        let n_groups = groups.len();
+        drop(groups);
+        // The faces around each group, in face order (compressed rows).
+        let mut start = vec![0u32; n_groups + 1];
+        for t in &self.indices {
+            for &i in t {
+                start[group_of[i as usize] as usize + 1] += 1;
+            }
+        }
+        for g in 0..n_groups {
+            start[g + 1] += start[g];
+        }
+        let mut fill = start.clone();
+        let mut faces = vec![0u32; start[n_groups] as usize];
+        for (f, t) in self.indices.iter().enumerate() {
+            for &i in t {
+                let g = group_of[i as usize] as usize;
+                faces[fill[g] as usize] = f as u32;
+                fill[g] += 1;
+            }
+        }
+        let p = |i: u32| self.positions[i as usize];
+        let area: Vec<Vec3> = self
+            .indices
+            .iter()
+            .map(|t| face_normal(p(t[0]), p(t[1]), p(t[2])))
+            .collect();
+        let around = |g: u32| &faces[start[g as usize] as usize..start[g as usize + 1] as usize];
+        if crease_deg >= 180.0 || crease_deg.is_nan() {
+            let normals = group_of
+                .iter()
+                .map(|&g| {
+                    let mut acc = Vec3::ZERO;
+                    for &f in around(g) {
+                        acc += area[f as usize];
+                    }
+                    acc.try_normalize().unwrap_or(Vec3::Z)
+                })
+                .collect();
+            return Mesh {
+                normals,
+                ..self.clone()
+            };
+        }
+        let unit: Vec<Vec3> = area.iter().map(|n| n.normalize_or_zero()).collect();
+        let cos = crease_deg.max(0.0).to_radians().cos();
+        let mut out = Mesh {
+            positions: self.positions.clone(),
+            normals: vec![Vec3::ZERO; self.positions.len()],
+            uvs: self.uvs.clone(),
+            indices: Vec::with_capacity(self.indices.len()),
+        };
+        let mut assigned = vec![false; self.positions.len()];
+        let mut split = std::collections::HashMap::new();
+        for (f, t) in self.indices.iter().enumerate() {
+            let tri = t.map(|i| {
+                let mut acc = Vec3::ZERO;
+                for &h in around(group_of[i as usize]) {
+                    if h as usize == f || unit[h as usize].dot(unit[f]) >= cos {
+                        acc += area[h as usize];
+                    }
+                }
+                let n = acc
+                    .try_normalize()
+                    .or(unit[f].try_normalize())
+                    .unwrap_or(Vec3::Z);
+                let k = i as usize;
+                if !assigned[k] {
+                    assigned[k] = true;
+                    out.normals[k] = n;
+                    return i;
+                }
+                if out.normals[k] == n {
+                    return i;
+                }
+                *split
+                    .entry((i, n.to_array().map(f32::to_bits)))
+                    .or_insert_with(|| {
+                        out.positions.push(self.positions[k]);
+                        out.normals.push(n);
+                        if let (Some(dst), Some(src)) = (out.uvs.as_mut(), self.uvs.as_ref()) {
+                            dst.push(src[k]);
+                        }
+                        (out.positions.len() - 1) as u32
+                    })
+            });
+            out.indices.push(tri);
+        }
+        for (k, a) in assigned.iter().enumerate() {
+            if !a {
+                out.normals[k] = Vec3::Z;
+            }
+        }
+        out
+    }
+
     /// Flat normals: every triangle gets its own three vertices carrying the face normal, so
     /// per-vertex and per-fragment shading see a faceted surface.
     pub fn to_flat(&self) -> Mesh {
@@ -206,6 +318,9 @@ impl Mesh {
         if let Some(uv) = &self.uvs {
             if uv.len() != self.positions.len() {
                 return bad("texture coordinates do not match the vertices".into());
+            }
+            if let Some(i) = uv.iter().position(|t| !t.is_finite()) {
+                return bad(format!("texture coordinate {} is not finite", i + 1));
             }
         }
         let n = self.positions.len() as u64;

@@ -8,6 +8,7 @@ pub mod mesh;
 pub mod obj;
 mod obj_indices;
 pub mod primitives;
+pub mod tangents;
 
 use std::path::Path;
 use std::sync::Arc;
@@ -22,6 +23,7 @@ use crate::brdf::Material;
 use crate::error::{Error, Result};
 use crate::light::{DirectionalLight, Light, Lighting};
 use crate::pipeline::CullMode;
+use crate::texture::Textures;
 
 /// One mesh with its material, placement and (optionally) its own shading frequency.
 #[derive(Clone, Debug)]
@@ -36,6 +38,9 @@ pub struct Object {
     pub transform: Mat4,
     /// Shading frequency of this object; `None` uses the scene's.
     pub shading: Option<Frequency>,
+    /// Texture maps scaling the material's coefficients (used when the mesh has texture
+    /// coordinates).
+    pub textures: Textures,
 }
 
 impl Object {
@@ -47,6 +52,7 @@ impl Object {
             material,
             transform: Mat4::IDENTITY,
             shading: None,
+            textures: Textures::default(),
         }
     }
 
@@ -145,9 +151,17 @@ impl Scene {
 
     /// Loads an `.obj` (common scene) or a `.toml` scene file.
     pub fn load(path: &Path) -> Result<Scene> {
+        Scene::load_with(path, &obj::ObjOptions::default())
+    }
+
+    /// [`Scene::load`] with OBJ options (the crease angle of generated normals; flat faces),
+    /// which a scene file's objects may override.
+    pub fn load_with(path: &Path, opts: &obj::ObjOptions) -> Result<Scene> {
         match path.extension().and_then(|e| e.to_str()) {
-            Some(e) if e.eq_ignore_ascii_case("obj") => Scene::from_obj(path),
-            Some(e) if e.eq_ignore_ascii_case("toml") => file::load(path),
+            Some(e) if e.eq_ignore_ascii_case("obj") => {
+                Scene::around(obj::load_obj_file_with(path, opts)?)
+            }
+            Some(e) if e.eq_ignore_ascii_case("toml") => file::load_with(path, opts),
             _ => Err(Error::Parse {
                 path: path.to_path_buf(),
                 line: None,

@@ -1,9 +1,14 @@
 //! Wavefront OBJ + MTL through `tobj` (triangulated, single index), with errors that name the
 //! file and, where it can be found, the line.
 //!
-//! MTL → Phong: `Ka` → ka, `Kd` → kd, `Ks` → ks, `Ns` → n; `illum 0` is an unlit constant
-//! colour (Kd). Missing normals are generated (area-weighted, see
-//! [`Mesh::compute_smooth_normals`]).
+//! MTL → Phong: `Kd` → kd, `Ks` → ks, `Ns` → n, and ka = 0.1·Kd ([`AMBIENT_OF_KD`]); `Ka` is
+//! ignored, as three.js's MTLLoader does (Blender writes `Ka 1 1 1` for every material that is
+//! not a mirror, so under the common scene's ambient of 1 it would saturate every asset).
+//! `illum 0` is an unlit constant colour (Kd), `illum 1` has no highlight. `map_Kd`,
+//! `map_Ks` and `map_Ka` (with `-o`, `-s`, `-clamp`) become the object's [`Textures`],
+//! read relative to the MTL file; a map that cannot be read or decoded is an error naming
+//! the MTL file and line. Missing normals are generated, welded by position with a crease
+//! angle ([`Mesh::with_welded_normals`]).
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -13,6 +18,40 @@ use glam::{Mat4, Vec2, Vec3};
 use super::{mesh::Mesh, Object};
 use crate::brdf::Material;
 use crate::error::{Error, Result};
+use crate::texture::{parse_map_statement, Encoding, Texture, TextureMap, Textures};
+
+/// The ambient coefficient of a lit MTL material, as a fraction of its `Kd`: the common
+/// scene's default material has ka 0.1 under Ia = 1, so an MTL material lit by the same
+/// ambient gets a tenth of its diffuse colour (and its diffuse map, when it has one).
+pub const AMBIENT_OF_KD: f32 = 0.1;
+
+/// How an OBJ file becomes meshes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ObjOptions {
+    /// De-index every face so it carries its own normal (flat faces at every frequency).
+    pub flat: bool,
+    /// Where the file gives no normals: the crease angle in degrees of the generated ones
+    /// (see [`Mesh::with_welded_normals`]; 180 = smooth everywhere, 0 = faceted).
+    pub crease_deg: f32,
+    /// Leave out a texture map whose image cannot be read (the browser page, where the user
+    /// may drop the OBJ without its images) instead of failing; an image that is read but
+    /// does not decode is still an error.
+    pub skip_unreadable_maps: bool,
+}
+
+/// The default crease angle of generated normals (degrees): the teapot's patch borders and a
+/// scan's gentle folds are smoothed, a cube's 90° edges stay sharp.
+pub const DEFAULT_CREASE_DEG: f32 = 60.0;
+
+impl Default for ObjOptions {
+    fn default() -> Self {
+        ObjOptions {
+            flat: false,
+            crease_deg: DEFAULT_CREASE_DEG,
+            skip_unreadable_maps: false,
+        }
+    }
+}
 
 /// The material used where an OBJ has none: the peers' common scene (ka 0.1, kd 0.7, ks 0.5, n 32).
 pub fn default_material() -> Material {
@@ -33,22 +72,49 @@ fn options() -> tobj::LoadOptions {
 /// whose faces come in a scattered order ([`Mesh::is_scattered`]) is put in an order for the
 /// caches ([`Mesh::reordered_for_locality`]; normals are computed before).
 pub fn load_obj_file(path: &Path, flat: bool) -> Result<Vec<Object>> {
+    load_obj_file_with(
+        path,
+        &ObjOptions {
+            flat,
+            ..Default::default()
+        },
+    )
+}
+
+/// [`load_obj_file`] with all the options.
+pub fn load_obj_file_with(path: &Path, opts: &ObjOptions) -> Result<Vec<Object>> {
     // Regular files of bounded size only (see `read_input`).
     let bytes = super::read_input(path)?;
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    load_obj_bytes(path, &bytes, flat, |name| {
+    load_obj_bytes_with(path, &bytes, opts, |name| {
         super::read_input(&dir.join(name)).map_err(|e| e.to_string())
     })
 }
 
-/// Loads an OBJ from memory; `read_mtl` fetches an MTL file by the name the OBJ gives
-/// (return `Err(message)` when it cannot). `path` names the source in error messages.
+/// Loads an OBJ from memory; `read_mtl` fetches an MTL file by the name the OBJ gives, and
+/// texture images by their path relative to the OBJ (return `Err(message)` when it cannot).
+/// `path` names the source in error messages.
 pub fn load_obj_bytes(
     path: &Path,
     bytes: &[u8],
     flat: bool,
     read_mtl: impl Fn(&Path) -> std::result::Result<Vec<u8>, String>,
 ) -> Result<Vec<Object>> {
+    let opts = ObjOptions {
+        flat,
+        ..Default::default()
+    };
+    load_obj_bytes_with(path, bytes, &opts, read_mtl)
+}
+
+/// [`load_obj_bytes`] with all the options.
+pub fn load_obj_bytes_with(
+    path: &Path,
+    bytes: &[u8],
+    opts: &ObjOptions,
+    read_mtl: impl Fn(&Path) -> std::result::Result<Vec<u8>, String>,
+) -> Result<Vec<Object>> {
+    let flat = opts.flat;
     let parse_err = |line: Option<usize>, message: String| Error::Parse {
         path: path.to_path_buf(),
         line,
@@ -58,7 +124,9 @@ pub fn load_obj_bytes(
     // Before tobj, whose index arithmetic wraps on huge indices (see `obj_indices`).
     super::obj_indices::check_face_indices(&text)
         .map_err(|(line, message)| parse_err(Some(line), message))?;
-    let (models, materials) = run_tobj(path, bytes, &text, read_mtl)?;
+    let (models, materials, libraries) = run_tobj(path, bytes, &text, &read_mtl)?;
+    let mut decoded = TextureCache::default();
+    let mut looks: Vec<Option<(Material, Textures)>> = vec![None; materials.len()];
 
     let mut objects = Vec::new();
     for (mi, model) in models.into_iter().enumerate() {
@@ -72,20 +140,30 @@ pub fn load_obj_bytes(
         } else {
             format!("{}:{}", path.display(), model.name)
         };
-        let mesh = mesh_of(m, &name, flat).map_err(|e| match e {
+        let mesh = mesh_of(m, &name, flat, opts.crease_deg).map_err(|e| match e {
             Error::InvalidScene(msg) => parse_err(locate_nonfinite(&text), msg),
             other => other,
         })?;
-        let material = material_id
-            .and_then(|id| materials.get(id))
-            .map(from_mtl)
-            .unwrap_or_else(default_material);
+        let (material, textures) = match material_id.filter(|&id| id < materials.len()) {
+            Some(id) => {
+                if looks[id].is_none() {
+                    let m = &materials[id];
+                    let skip = opts.skip_unreadable_maps;
+                    let dir = path.parent().unwrap_or(Path::new(""));
+                    let t = textures_of(m, &libraries, &read_mtl, &mut decoded, skip, dir)?;
+                    looks[id] = Some((from_mtl(m), t));
+                }
+                looks[id].clone().unwrap_or_default()
+            }
+            None => (default_material(), Textures::default()),
+        };
         objects.push(Object {
             name,
             mesh: Arc::new(mesh),
             material,
             transform: Mat4::IDENTITY,
             shading: None,
+            textures,
         });
     }
     if objects.is_empty() {
@@ -113,7 +191,7 @@ pub fn load_obj_bytes(
 /// A tobj mesh as illume's: positions, unit normals (smooth normals computed where the file
 /// gives none or a zero one), UVs when every vertex has one; reordered for locality when its
 /// triangles come scattered; split into flat faces with `flat`. `name` names it in errors.
-fn mesh_of(m: tobj::Mesh, name: &str, flat: bool) -> Result<Mesh> {
+fn mesh_of(m: tobj::Mesh, name: &str, flat: bool, crease_deg: f32) -> Result<Mesh> {
     let positions: Vec<Vec3> = m.positions.chunks_exact(3).map(Vec3::from_slice).collect();
     let indices: Vec<[u32; 3]> = m
         .indices
@@ -147,7 +225,7 @@ fn mesh_of(m: tobj::Mesh, name: &str, flat: bool) -> Result<Mesh> {
     };
     mesh.validate(name)?;
     if !has_normals || mesh.normals.contains(&Vec3::ZERO) {
-        mesh.compute_smooth_normals();
+        mesh = mesh.with_welded_normals(crease_deg);
     }
     // After the normals (their sums would round differently in another order).
     if mesh.is_scattered() {
@@ -165,14 +243,15 @@ fn run_tobj(
     path: &Path,
     bytes: &[u8],
     text: &str,
-    read_mtl: impl Fn(&Path) -> std::result::Result<Vec<u8>, String>,
-) -> Result<(Vec<tobj::Model>, Vec<tobj::Material>)> {
+    read_mtl: &impl Fn(&Path) -> std::result::Result<Vec<u8>, String>,
+) -> Result<(Vec<tobj::Model>, Vec<tobj::Material>, Vec<Library>)> {
     let parse_err = |line: Option<usize>, message: String| Error::Parse {
         path: path.to_path_buf(),
         line,
         message,
     };
     let mtl_error: std::cell::RefCell<Option<String>> = Default::default();
+    let libraries: std::cell::RefCell<Vec<Library>> = Default::default();
     let mut reader = std::io::Cursor::new(bytes);
     let result = tobj::load_obj_buf(&mut reader, &options(), |p| {
         let data = match read_mtl(p) {
@@ -190,6 +269,10 @@ fn run_tobj(
                 return Err(tobj::LoadError::MaterialParseError);
             }
         };
+        libraries.borrow_mut().push(Library {
+            name: p.to_path_buf(),
+            text: String::from_utf8_lossy(&data).into_owned(),
+        });
         let r = tobj::load_mtl_buf(&mut std::io::Cursor::new(&data[..]));
         if let Err(e) = &r {
             let t = String::from_utf8_lossy(&data);
@@ -226,7 +309,116 @@ fn run_tobj(
         return Err(parse_err(None, m));
     }
     let materials = materials.map_err(|e| parse_err(None, format!("material library: {e}")))?;
-    Ok((models, materials))
+    Ok((models, materials, libraries.into_inner()))
+}
+
+/// A material library as read: its name (relative to the OBJ) and text.
+struct Library {
+    name: PathBuf,
+    text: String,
+}
+
+/// Textures decoded so far, by path relative to the OBJ and encoding.
+type TextureCache = std::collections::HashMap<(PathBuf, bool), Arc<Texture>>;
+
+/// The maps of MTL material `m`: each map statement's options parsed, its image read
+/// relative to the library that defines the material and decoded (once per file). An error
+/// names the library, the line of the statement and the file.
+fn textures_of(
+    m: &tobj::Material,
+    libraries: &[Library],
+    read: &impl Fn(&Path) -> std::result::Result<Vec<u8>, String>,
+    cache: &mut TextureCache,
+    skip_unreadable: bool,
+    obj_dir: &Path,
+) -> Result<Textures> {
+    let mut out = Textures::default();
+    // `norm` (not read by tobj), else `map_Bump`/`bump` when its image is a normal map.
+    let norm = m.unknown_param.get("norm").cloned();
+    let (bump_key, bump) = match &norm {
+        Some(_) => ("norm", &norm),
+        None => ("map_Bump", &m.normal_texture),
+    };
+    let slots = [
+        ("map_Kd", &m.diffuse_texture, &mut out.kd, true),
+        ("map_Ks", &m.specular_texture, &mut out.ks, true),
+        ("map_Ka", &m.ambient_texture, &mut out.ka, true),
+        (bump_key, bump, &mut out.normal, false),
+    ];
+    for (key, statement, slot, srgb) in slots {
+        let Some(statement) = statement else { continue };
+        // The library that defines this material, and the statement's line in it.
+        let (lib, line) = locate_map(libraries, &m.name, key, statement);
+        let fail = |message: String| Error::Parse {
+            path: obj_dir.join(lib.map(|l| l.name.as_path()).unwrap_or(Path::new(""))),
+            line,
+            message: format!("{key} {statement}: {message}"),
+        };
+        let (options, file) = parse_map_statement(statement).map_err(fail)?;
+        // Backslashes: files written on Windows name "textures\\wood.png".
+        let file = PathBuf::from(file.replace('\\', "/"));
+        let dir = lib.and_then(|l| l.name.parent()).unwrap_or(Path::new(""));
+        let rel = dir.join(&file);
+        let texture = match cache.get(&(rel.clone(), srgb)) {
+            Some(t) => t.clone(),
+            None => {
+                let bytes = match read(&rel) {
+                    Ok(b) => b,
+                    Err(_) if skip_unreadable => continue,
+                    Err(e) => return Err(fail(format!("cannot read the image: {e}"))),
+                };
+                let encoding = if srgb {
+                    Encoding::Srgb
+                } else {
+                    Encoding::Linear
+                };
+                let t = Texture::decode(&bytes, encoding)
+                    .map_err(|e| fail(format!("{}: {e}", file.display())))?;
+                let t = Arc::new(t);
+                cache.insert((rel, srgb), t.clone());
+                t
+            }
+        };
+        // A `bump` map is a height map unless its image looks like a tangent-space normal
+        // map (mean colour near (0.5, 0.5, ≥ 0.6): normals pointing out of the surface).
+        if !srgb && key != "norm" && !looks_like_normal_map(&texture) {
+            continue;
+        }
+        *slot = Some(TextureMap { texture, options });
+    }
+    Ok(out)
+}
+
+/// Whether a texture's mean colour is that of a tangent-space normal map: x and y near 0.5,
+/// z well above (its last mip level is the mean).
+fn looks_like_normal_map(t: &Texture) -> bool {
+    let m = t.texel(t.level_count() - 1, 0, 0);
+    (m.x - 0.5).abs() < 0.15 && (m.y - 0.5).abs() < 0.15 && m.z > 0.6
+}
+
+/// The library defining material `name` and the (1-based) line of its `key` statement.
+fn locate_map<'a>(
+    libraries: &'a [Library],
+    name: &str,
+    key: &str,
+    statement: &str,
+) -> (Option<&'a Library>, Option<usize>) {
+    for lib in libraries {
+        let mut current = None;
+        for (i, l) in lib.text.lines().enumerate() {
+            let t = l.trim_start();
+            if let Some(rest) = t.strip_prefix("newmtl") {
+                current = Some(rest.trim());
+            } else if current == Some(name)
+                && [key, "map_bump", "bump"]
+                    .iter()
+                    .any(|k| t.strip_prefix(k).is_some_and(|r| r.trim() == statement))
+            {
+                return (Some(lib), Some(i + 1));
+            }
+        }
+    }
+    (libraries.first(), None)
 }
 
 /// Hardening (found by fuzz/obj): tobj 4.0.5 panics (`try_into().unwrap()` in its
@@ -283,7 +475,7 @@ fn normalize_mtl(data: &[u8]) -> std::result::Result<std::borrow::Cow<'_, [u8]>,
     })
 }
 
-/// MTL parameters onto Phong (`illum 0` → unlit Kd).
+/// MTL parameters onto Phong (`illum 0` → unlit Kd; ka = [`AMBIENT_OF_KD`]·Kd, `Ka` ignored).
 pub fn from_mtl(m: &tobj::Material) -> Material {
     let v = |c: Option<[f32; 3]>, d: f32| c.map(Vec3::from).unwrap_or(Vec3::splat(d));
     let kd = v(m.diffuse, 0.7);
@@ -296,7 +488,7 @@ pub fn from_mtl(m: &tobj::Material) -> Material {
         v(m.specular, 0.0)
     };
     Material::phong(
-        v(m.ambient, 0.0),
+        kd * AMBIENT_OF_KD,
         kd,
         ks,
         m.shininess.unwrap_or(32.0).max(0.0),
@@ -341,7 +533,7 @@ fn locate_nonfinite(text: &str) -> Option<usize> {
     text.lines()
         .position(|l| {
             let mut it = l.split_whitespace();
-            matches!(it.next(), Some("v") | Some("vn"))
+            matches!(it.next(), Some("v" | "vn" | "vt"))
                 && it.any(|x| {
                     x.parse::<f32>()
                         .map_or(true, |f| !f.is_finite() || f.abs() > 1e30)

@@ -4,7 +4,11 @@
 mod auto;
 mod batch;
 mod frequency;
+mod textured;
 
 pub use auto::{prefers_fragments, AutoShader, DEFAULT_BUDGET};
 pub use batch::{BatchPlan, BatchRun};
 pub use frequency::{PerFaceShader, PerFragmentShader, PerVertexShader, SurfaceInputs};
+pub use textured::{
+    TexturedFaceShader, TexturedFragmentShader, TexturedInputs, TexturedVertexShader,
+};

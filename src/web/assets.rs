@@ -30,7 +30,13 @@ pub(super) const BUILTINS: [Builtin; 6] = [
     (
         "spot",
         Some(include_bytes!("../../models/spot/spot_textured.obj")),
-        &[("spot.mtl", include_bytes!("../../models/spot/spot.mtl"))],
+        &[
+            ("spot.mtl", include_bytes!("../../models/spot/spot.mtl")),
+            (
+                "spot_texture.png",
+                include_bytes!("../../models/spot/spot_texture.png"),
+            ),
+        ],
     ),
     (
         "cornell-box",

@@ -61,12 +61,12 @@ impl WebRenderer {
     }
 
     /// Loads a built-in model (see [`WebRenderer::builtin_models`]). Models with an MTL file
-    /// switch to their file materials, except `spot`, whose MTL is meant for a texture.
+    /// switch to their file materials (and texture maps).
     pub fn load_builtin(&mut self, name: &str) -> Result<(), JsError> {
         let (objects, has_mtl) = builtin_objects(name)
             .ok_or_else(|| JsError::new(&format!("unknown built-in model {name:?}")))?;
         self.set_objects(name, objects, has_mtl)?;
-        self.use_file_materials = has_mtl && name != "spot";
+        self.use_file_materials = has_mtl;
         self.warning.clear();
         Ok(())
     }
@@ -88,7 +88,11 @@ impl WebRenderer {
     /// material is used) and reported by [`WebRenderer::warning`].
     pub fn load_obj(&mut self, name: &str, bytes: &[u8]) -> Result<(), JsError> {
         let missing = std::cell::RefCell::new(Vec::new());
-        let objects = obj::load_obj_bytes(Path::new(name), bytes, false, |p| {
+        let opts = obj::ObjOptions {
+            skip_unreadable_maps: true,
+            ..Default::default()
+        };
+        let objects = obj::load_obj_bytes_with(Path::new(name), bytes, &opts, |p| {
             let file = p.file_name().map(|f| f.to_string_lossy().into_owned());
             match self
                 .mtl_files
@@ -98,7 +102,15 @@ impl WebRenderer {
                 Some((_, b)) => Ok(b.clone()),
                 None => {
                     missing.borrow_mut().push(p.display().to_string());
-                    Ok(Vec::new())
+                    // A library left out is read as empty (default material); an image
+                    // left out is skipped (`skip_unreadable_maps`): the model renders
+                    // untextured, with the warning below.
+                    let mtl = p.extension().is_some_and(|e| e.eq_ignore_ascii_case("mtl"));
+                    if mtl {
+                        Ok(Vec::new())
+                    } else {
+                        Err("not given".into())
+                    }
                 }
             }
         })
@@ -112,7 +124,7 @@ impl WebRenderer {
             String::new()
         } else {
             format!(
-                "{} not given: default material used (drop the .mtl together with the .obj)",
+                "{} not given: left out (drop the .mtl and its images together with the .obj)",
                 missing.join(", ")
             )
         };

@@ -184,6 +184,29 @@ try {
   await andRender(() => page.selectOption('#model', 'stanford-bunny'));
   check('the bunny is fetched and loaded', (await page.evaluate(() => window.__illume.renderer.triangle_count())) === 69451);
   matches('the bunny equals the native render', await compare('stanford-bunny-phong.png'));
+  // 5b. Issue 38: the spot cow with its texture (MTL map_Kd), as the CLI renders it.
+  await andRender(() => page.selectOption('#model', 'spot'));
+  matches('the textured spot cow equals the native render', await compare('spot-phong.png'));
+  // A dropped OBJ + MTL + PNG renders textured; without the PNG, untextured with a warning.
+  const quad = 'mtllib quad.mtl\nv -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n'
+    + 'usemtl m\nf 1/1 2/2 3/3 4/4\n';
+  const quadMtl = 'newmtl m\nKd 1 1 1\nKs 0 0 0\nmap_Kd spot_texture.png\n';
+  const texture = [...readFileSync('models/spot/spot_texture.png')];
+  const dropQuad = (withImage) => andRender(() => page.evaluate(([obj, mtl, png, withImage]) => {
+    const dt = new DataTransfer();
+    dt.items.add(new File([obj], 'quad.obj', { type: 'text/plain' }));
+    dt.items.add(new File([mtl], 'quad.mtl', { type: 'text/plain' }));
+    if (withImage) dt.items.add(new File([new Uint8Array(png)], 'spot_texture.png', { type: 'image/png' }));
+    window.dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true, cancelable: true }));
+  }, [quad, quadMtl, texture, withImage]));
+  await dropQuad(false);
+  const bare = await snapshot();
+  const bareMsg = await message();
+  check('a textured OBJ dropped without its image warns and renders', bareMsg.includes('spot_texture.png'), bareMsg);
+  await dropQuad(true);
+  const textured = await snapshot();
+  check('dropped with its image, the OBJ renders textured', (await message()) === '' && changed(bare, textured) > 0.2,
+    `${(100 * changed(bare, textured)).toFixed(1)} % of pixels changed`);
   await andRender(() => page.selectOption('#model', 'teapot'));
   matches('back to the teapot: native pixels again', await compare('teapot-phong.png'));
 
