@@ -182,12 +182,7 @@ fn clamp_and_repeat_wrap_the_offset_coordinates() {
                 ..Default::default()
             },
         });
-        let (img, cov) = render(
-            &scene_of(vec![plane], cam),
-            100,
-            100,
-            Frequency::Fragment,
-        );
+        let (img, cov) = render(&scene_of(vec![plane], cam), 100, 100, Frequency::Fragment);
         assert!(cov[(50 * 100 + x) as usize]);
         img.get(x, 50)
     };

@@ -69,9 +69,10 @@ impl Footprint {
     pub fn lod(&self, w: f32, uv: Vec2, scale: Vec2, width: u32, height: u32) -> f32 {
         let [ux, uy, vx, vy] = self.derivatives(w, uv);
         let (sw, sh) = (scale.x.abs() * width as f32, scale.y.abs() * height as f32);
-        let rx = (ux * sw).hypot(vx * sh);
-        let ry = (uy * sw).hypot(vy * sh);
-        rx.max(ry).log2()
+        // log2 ρ = ½·log2 ρ² (no square root; squares of texel counts cannot overflow).
+        let rx = (ux * sw) * (ux * sw) + (vx * sh) * (vx * sh);
+        let ry = (uy * sw) * (uy * sw) + (vy * sh) * (vy * sh);
+        0.5 * rx.max(ry).log2()
     }
 }
 

@@ -6,8 +6,8 @@ use super::Wrap;
 
 /// Largest width or height of a texture image, checked from the file header before decoding.
 pub const MAX_TEXTURE_DIMENSION: u32 = 16384;
-/// Largest number of texels of a texture (4096 × 4096): 256 MiB as linear RGBA f32 at level
-/// 0, a third more with the pyramid. Checked from the header before decoding.
+/// Largest number of texels of a texture (4096 × 4096): 64 MiB of 8-bit RGBA at level 0, a
+/// third more with the pyramid. Checked from the header before decoding.
 pub const MAX_TEXTURE_TEXELS: u64 = 1 << 24;
 
 /// How a map's 8-bit values become linear values.
@@ -20,12 +20,22 @@ pub enum Encoding {
     Linear,
 }
 
+/// The texels of a level: linear floats, or 8-bit codes decoded through the texture's table
+/// when sampled (a quarter of the memory, so a 1024² map's level 0 is 4 MiB, not 16: texel
+/// fetches were what textured frames waited on). 8-bit levels above 0 are averaged in linear
+/// light and encoded again, as GPUs treat sRGB textures.
+#[derive(Clone, PartialEq)]
+enum Store {
+    Float(Vec<Vec4>),
+    Bytes(Vec<[u8; 4]>),
+}
+
 /// One level of the pyramid, row 0 at the top of the image.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, PartialEq)]
 struct Level {
     width: u32,
     height: u32,
-    texels: Vec<Vec4>,
+    store: Store,
 }
 
 /// A texture image as a mip pyramid of linear RGBA: level 0 is the image, each next level
@@ -33,6 +43,9 @@ struct Level {
 #[derive(Clone, PartialEq)]
 pub struct Texture {
     levels: Vec<Level>,
+    /// Linear value of each 8-bit RGB code (for `Store::Bytes`; alpha is always `code/255`).
+    lut: Box<[f32; 256]>,
+    encoding: Encoding,
 }
 
 impl std::fmt::Debug for Texture {
@@ -62,15 +75,86 @@ impl Texture {
         if texels.iter().any(|t| !t.is_finite()) {
             return Err("a texel is not finite".into());
         }
-        let mut levels = vec![Level {
-            width,
-            height,
-            texels,
-        }];
-        while let Some(next) = levels.last().and_then(downsample) {
-            levels.push(next);
+        Ok(Texture::pyramid(
+            Level {
+                width,
+                height,
+                store: Store::Float(texels),
+            },
+            Encoding::Linear,
+        ))
+    }
+
+    fn pyramid(level0: Level, encoding: Encoding) -> Texture {
+        let lut = Box::new(std::array::from_fn(|c| match encoding {
+            Encoding::Srgb => crate::output::srgb_to_linear(c as f32 / 255.0),
+            Encoding::Linear => c as f32 / 255.0,
+        }));
+        let mut t = Texture {
+            levels: vec![level0],
+            lut,
+            encoding,
+        };
+        while let Some(next) = t.levels.last().and_then(|l| t.downsample(l)) {
+            t.levels.push(next);
         }
-        Ok(Texture { levels })
+        t
+    }
+
+    #[inline]
+    fn decode_code(&self, c: [u8; 4]) -> Vec4 {
+        let l = &self.lut;
+        Vec4::new(
+            l[c[0] as usize],
+            l[c[1] as usize],
+            l[c[2] as usize],
+            c[3] as f32 / 255.0,
+        )
+    }
+
+    fn encode(&self, v: Vec4) -> [u8; 4] {
+        let rgb = |x: f32| match self.encoding {
+            Encoding::Srgb => crate::output::linear_to_srgb8(x),
+            Encoding::Linear => crate::output::to_u8(x),
+        };
+        [rgb(v.x), rgb(v.y), rgb(v.z), crate::output::to_u8(v.w)]
+    }
+
+    #[inline]
+    fn fetch(&self, l: &Level, i: usize) -> Vec4 {
+        match &l.store {
+            Store::Float(t) => t[i],
+            Store::Bytes(c) => self.decode_code(c[i]),
+        }
+    }
+
+    /// The next pyramid level: each texel the mean of the 2 × 2 texels it covers (an odd
+    /// last row or column is folded into its neighbour's texel by clamping); `None` at 1 × 1.
+    fn downsample(&self, l: &Level) -> Option<Level> {
+        if l.width == 1 && l.height == 1 {
+            return None;
+        }
+        let (w, h) = ((l.width / 2).max(1), (l.height / 2).max(1));
+        let at = |x: u32, y: u32| {
+            self.fetch(
+                l,
+                (y.min(l.height - 1) * l.width + x.min(l.width - 1)) as usize,
+            )
+        };
+        let mean = |x: u32, y: u32| {
+            let (x0, y0) = (2 * x, 2 * y);
+            (at(x0, y0) + at(x0 + 1, y0) + at(x0, y0 + 1) + at(x0 + 1, y0 + 1)) * 0.25
+        };
+        let coords = (0..h).flat_map(|y| (0..w).map(move |x| (x, y)));
+        let store = match l.store {
+            Store::Float(_) => Store::Float(coords.map(|(x, y)| mean(x, y)).collect()),
+            Store::Bytes(_) => Store::Bytes(coords.map(|(x, y)| self.encode(mean(x, y))).collect()),
+        };
+        Some(Level {
+            width: w,
+            height: h,
+            store,
+        })
     }
 
     /// A texture from 8-bit RGBA bytes (row 0 at the top) in the given encoding.
@@ -81,22 +165,22 @@ impl Texture {
         encoding: Encoding,
     ) -> Result<Texture, String> {
         check_dimensions(width, height)?;
-        let lut: [f32; 256] = std::array::from_fn(|c| match encoding {
-            Encoding::Srgb => crate::output::srgb_to_linear(c as f32 / 255.0),
-            Encoding::Linear => c as f32 / 255.0,
-        });
-        let texels = rgba
+        if rgba.len() as u64 != 4 * width as u64 * height as u64 {
+            return Err(format!(
+                "{} bytes for a {width}x{height} RGBA image",
+                rgba.len()
+            ));
+        }
+        let codes = rgba
             .chunks_exact(4)
-            .map(|p| {
-                Vec4::new(
-                    lut[p[0] as usize],
-                    lut[p[1] as usize],
-                    lut[p[2] as usize],
-                    p[3] as f32 / 255.0,
-                )
-            })
+            .map(|p| [p[0], p[1], p[2], p[3]])
             .collect();
-        Texture::from_linear(width, height, texels)
+        let level0 = Level {
+            width,
+            height,
+            store: Store::Bytes(codes),
+        };
+        Ok(Texture::pyramid(level0, encoding))
     }
 
     /// Decodes a PNG, JPEG (or any format the `image` build reads) from memory. The header's
@@ -145,26 +229,28 @@ impl Texture {
     /// Texel `(x, y)` of level `level` (row 0 at the top), for tests and tools.
     pub fn texel(&self, level: usize, x: u32, y: u32) -> Vec4 {
         let l = &self.levels[level];
-        l.texels[(y * l.width + x) as usize]
+        self.fetch(l, (y * l.width + x) as usize)
     }
 
     /// Bilinear sample of one level at `uv` (`u` right, `v` up, texel centres at
     /// `((i + ½)/w, 1 − (j + ½)/h)`), wrapping as `wrap` says. Non-finite `uv` gives zero.
+    #[inline]
     pub fn bilinear(&self, level: usize, uv: Vec2, wrap: Wrap) -> Vec4 {
         if !uv.is_finite() {
             return Vec4::ZERO;
         }
         let l = &self.levels[level.min(self.levels.len() - 1)];
-        let s = uv.x * l.width as f32 - 0.5;
-        let t = (1.0 - uv.y) * l.height as f32 - 0.5;
-        let (s0, t0) = (s.floor(), t.floor());
-        let (fs, ft) = (s - s0, t - t0);
-        let x = [s0 as i64, s0 as i64 + 1].map(|i| wrap.index(i, l.width));
-        let y = [t0 as i64, t0 as i64 + 1].map(|j| wrap.index(j, l.height));
-        let at = |i: usize, j: usize| l.texels[y[j] * l.width as usize + x[i]];
-        let top = at(0, 0).lerp(at(1, 0), fs);
-        let bottom = at(0, 1).lerp(at(1, 1), fs);
-        top.lerp(bottom, ft)
+        let (x0, x1, fs) = axis(uv.x * l.width as f32 - 0.5, l.width, wrap);
+        let (y0, y1, ft) = axis((1.0 - uv.y) * l.height as f32 - 0.5, l.height, wrap);
+        let w = l.width as usize;
+        let (r0, r1) = (y0 * w, y1 * w);
+        let [a, b, c, d] = match &l.store {
+            Store::Float(t) => [t[r0 + x0], t[r0 + x1], t[r1 + x0], t[r1 + x1]],
+            Store::Bytes(t) => {
+                [t[r0 + x0], t[r0 + x1], t[r1 + x0], t[r1 + x1]].map(|q| self.decode_code(q))
+            }
+        };
+        a.lerp(b, fs).lerp(c.lerp(d, fs), ft)
     }
 
     /// Trilinear sample at level of detail `lod` (`log2` of the footprint in level-0 texels):
@@ -178,11 +264,52 @@ impl Texture {
         if lod >= last {
             return self.bilinear(self.levels.len() - 1, uv, wrap);
         }
-        let l0 = lod.floor();
+        let l0 = floor(lod);
         let a = self.bilinear(l0 as usize, uv, wrap);
         let b = self.bilinear(l0 as usize + 1, uv, wrap);
         a.lerp(b, lod - l0)
     }
+}
+
+/// `floor(x)` for `|x| < 2^23` by integer conversion (no `floorf` call on SSE2), `x` itself
+/// beyond (every such float is an integer).
+#[inline]
+fn floor(x: f32) -> f32 {
+    if x.abs() >= 8_388_608.0 {
+        return x;
+    }
+    let i = x as i32 as f32;
+    if i > x {
+        i - 1.0
+    } else {
+        i
+    }
+}
+
+/// The two texel indices and the blend weight along one axis for texel coordinate `s` (texel
+/// centres at integers) in a level of `n` texels: one float-to-integer conversion and one
+/// back in the common case (the conversions were the sampler's critical path), a wrap of the
+/// integer only when it falls outside the level.
+#[inline]
+fn axis(s: f32, n: u32, wrap: Wrap) -> (usize, usize, f32) {
+    // Beyond ±2^23 a float has no fraction, and repeat has lost all precision anyway.
+    let s = s.clamp(-8_388_608.0, 8_388_608.0);
+    let t = s as i32;
+    let ft = t as f32;
+    let (i, f) = if ft > s {
+        (t - 1, s - ft + 1.0)
+    } else {
+        (t, s - ft)
+    };
+    let n = n as i32;
+    if i >= 0 && i + 1 < n {
+        return (i as usize, i as usize + 1, f);
+    }
+    (
+        wrap.index(i as i64, n as u32),
+        wrap.index(i as i64 + 1, n as u32),
+        f,
+    )
 }
 
 fn check_dimensions(w: u32, h: u32) -> Result<(), String> {
@@ -200,30 +327,6 @@ fn check_dimensions(w: u32, h: u32) -> Result<(), String> {
         ));
     }
     Ok(())
-}
-
-/// The next pyramid level: each texel the mean of the 2 × 2 texels it covers (an odd last
-/// row or column is folded into its neighbour's texel by clamping); `None` at 1 × 1.
-fn downsample(l: &Level) -> Option<Level> {
-    if l.width == 1 && l.height == 1 {
-        return None;
-    }
-    let (w, h) = ((l.width / 2).max(1), (l.height / 2).max(1));
-    let at =
-        |x: u32, y: u32| l.texels[(y.min(l.height - 1) * l.width + x.min(l.width - 1)) as usize];
-    let mut texels = Vec::with_capacity((w * h) as usize);
-    for y in 0..h {
-        for x in 0..w {
-            let (x0, y0) = (2 * x, 2 * y);
-            let sum = at(x0, y0) + at(x0 + 1, y0) + at(x0, y0 + 1) + at(x0 + 1, y0 + 1);
-            texels.push(sum * 0.25);
-        }
-    }
-    Some(Level {
-        width: w,
-        height: h,
-        texels,
-    })
 }
 
 #[cfg(test)]
