@@ -92,10 +92,14 @@ impl Shader for TexturedFragmentShader<'_> {
     #[inline]
     fn fragment(&self, (p, n, (uv, t)): &Self::Varyings, fp: &Footprint) -> Vec3 {
         let s = &self.0.surface;
-        let w = (s.view_proj * p.extend(1.0)).w;
+        // Clip-space w alone: row 3 of `view_proj * p`, in glam's order (the same bits).
+        let m = &s.view_proj;
+        let w = ((m.x_axis.w * p.x + m.y_axis.w * p.y) + m.z_axis.w * p.z) + m.w_axis.w;
+        // The uv derivatives once per pixel, shared by all the maps.
+        let d = fp.derivatives(w, *uv);
         let maps = self.0.textures;
-        let [fa, fd, fs] = maps.factors(*uv, w, fp);
-        let n = maps.perturbed_normal(*n, *t, *uv, w, fp);
+        let [fa, fd, fs] = maps.factors(*uv, &d);
+        let n = maps.perturbed_normal(*n, *t, *uv, &d);
         let m = s.material;
         let material = Material {
             ka: m.ka * fa,
@@ -136,7 +140,7 @@ impl Shader for TexturedVertexShader<'_> {
             diffuse: *d,
             specular: *s,
         };
-        terms.modulated(self.0.textures.factors(*uv, *w, fp))
+        terms.modulated(self.0.textures.factors(*uv, &fp.derivatives(*w, *uv)))
     }
 }
 
@@ -165,6 +169,6 @@ impl Shader for TexturedFaceShader<'_> {
 
     #[inline]
     fn fragment(&self, (uv, w): &UvW, (terms, fp): &(Terms, Footprint)) -> Vec3 {
-        terms.modulated(self.0.textures.factors(*uv, *w, fp))
+        terms.modulated(self.0.textures.factors(*uv, &fp.derivatives(*w, *uv)))
     }
 }

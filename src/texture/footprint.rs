@@ -62,12 +62,13 @@ impl Footprint {
         ]
     }
 
-    /// The level of detail `λ = log2 ρ` for a `width × height` texture, `ρ` the longer of the
-    /// two screen-axis derivative vectors in texels (OpenGL 4.6 eq. 8.6), with the map's
-    /// `scale` applied to the coordinates first. −∞ for a zero footprint (level 0).
+    /// The level of detail `λ = log2 ρ` for a `width × height` texture, from a pixel's
+    /// [`Footprint::derivatives`] `d`: `ρ` the longer of the two screen-axis derivative vectors
+    /// in texels (OpenGL 4.6 eq. 8.6), with the map's `scale` applied to the coordinates first.
+    /// −∞ for a zero footprint (level 0).
     #[inline]
-    pub fn lod(&self, w: f32, uv: Vec2, scale: Vec2, width: u32, height: u32) -> f32 {
-        let [ux, uy, vx, vy] = self.derivatives(w, uv);
+    pub fn lod(d: &[f32; 4], scale: Vec2, width: u32, height: u32) -> f32 {
+        let [ux, uy, vx, vy] = *d;
         let (sw, sh) = (scale.x.abs() * width as f32, scale.y.abs() * height as f32);
         // log2 ρ = ½·log2 ρ² (no square root; squares of texel counts cannot overflow).
         let rx = (ux * sw) * (ux * sw) + (vx * sh) * (vx * sh);
@@ -140,7 +141,7 @@ mod tests {
             }
             // And the level for a 1024² texture is log2 of the longer derivative, in texels.
             let rho = (du * 1024.0).length().max((dv * 1024.0).length());
-            let lod = fp.lod(clip_w, uv_of(p), Vec2::ONE, 1024, 1024);
+            let lod = Footprint::lod(&fp.derivatives(clip_w, uv_of(p)), Vec2::ONE, 1024, 1024);
             assert!((lod - rho.log2()).abs() < 0.01, "{lod} vs {}", rho.log2());
             checked += 1;
         }
@@ -157,7 +158,7 @@ mod tests {
         let fp = Footprint::new(c, [Vec2::ZERO, Vec2::X, Vec2::Y], 100, 100);
         assert_eq!(fp, Footprint::default());
         assert_eq!(
-            fp.lod(1.0, Vec2::ZERO, Vec2::ONE, 64, 64),
+            Footprint::lod(&fp.derivatives(1.0, Vec2::ZERO), Vec2::ONE, 64, 64),
             f32::NEG_INFINITY
         );
     }

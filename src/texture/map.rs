@@ -147,13 +147,13 @@ impl TextureMap {
         }
     }
 
-    /// The trilinear sample at `uv` for a pixel with clip-space `w` on a triangle of
-    /// footprint `fp`.
+    /// The trilinear sample at `uv` for a pixel whose uv derivatives are `d`
+    /// ([`Footprint::derivatives`], computed once per pixel for all its maps).
     #[inline]
-    pub fn sample(&self, uv: Vec2, w: f32, fp: &Footprint) -> Vec4 {
+    pub fn sample(&self, uv: Vec2, d: &[f32; 4]) -> Vec4 {
         let o = &self.options;
         let t = &self.texture;
-        let lod = fp.lod(w, uv, o.scale, t.width(), t.height());
+        let lod = Footprint::lod(d, o.scale, t.width(), t.height());
         t.trilinear(uv * o.scale + o.offset, lod, o.wrap)
     }
 }
@@ -187,7 +187,7 @@ impl Textures {
     /// interpolated normal `n` and tangent `t` (`w` the handedness, `B = w·(N × T)`), with `T`
     /// made orthogonal to `N` first; `n` itself without a map or a usable frame.
     #[inline]
-    pub fn perturbed_normal(&self, n: Vec3, t: Vec4, uv: Vec2, w: f32, fp: &Footprint) -> Vec3 {
+    pub fn perturbed_normal(&self, n: Vec3, t: Vec4, uv: Vec2, d: &[f32; 4]) -> Vec3 {
         let Some(map) = &self.normal else { return n };
         let Some(nn) = n.try_normalize() else {
             return n;
@@ -197,15 +197,15 @@ impl Textures {
             return n;
         };
         let b = nn.cross(tt) * t.w.signum();
-        let c = map.sample(uv, w, fp).truncate() * 2.0 - Vec3::ONE;
+        let c = map.sample(uv, d).truncate() * 2.0 - Vec3::ONE;
         tt * c.x + b * c.y + nn * c.z
     }
 
     /// The `[ka, kd, ks]` factors at `uv` (see [`TextureMap::sample`]); the normal map is
     /// [`Textures::perturbed_normal`]'s.
     #[inline]
-    pub fn factors(&self, uv: Vec2, w: f32, fp: &Footprint) -> Factors {
-        let rgb = |m: &Option<TextureMap>| m.as_ref().map(|m| m.sample(uv, w, fp).truncate());
+    pub fn factors(&self, uv: Vec2, d: &[f32; 4]) -> Factors {
+        let rgb = |m: &Option<TextureMap>| m.as_ref().map(|m| m.sample(uv, d).truncate());
         let kd = rgb(&self.kd);
         let ka = rgb(&self.ka).or(kd);
         [ka, kd, rgb(&self.ks)].map(|c| c.unwrap_or(Vec3::ONE))
@@ -249,9 +249,15 @@ mod tests {
         let red = Texture::from_linear(1, 1, vec![Vec4::new(0.5, 0.0, 0.0, 1.0)]).unwrap();
         let mut t = Textures::default();
         let fp = Footprint::default();
-        assert_eq!(t.factors(Vec2::ZERO, 1.0, &fp), [Vec3::ONE; 3]);
+        assert_eq!(
+            t.factors(Vec2::ZERO, &fp.derivatives(1.0, Vec2::ZERO)),
+            [Vec3::ONE; 3]
+        );
         t.kd = Some(TextureMap::new(red));
         let r = Vec3::new(0.5, 0.0, 0.0);
-        assert_eq!(t.factors(Vec2::ZERO, 1.0, &fp), [r, r, Vec3::ONE]);
+        assert_eq!(
+            t.factors(Vec2::ZERO, &fp.derivatives(1.0, Vec2::ZERO)),
+            [r, r, Vec3::ONE]
+        );
     }
 }
