@@ -517,4 +517,112 @@ fn scene_files_take_maps() {
         e.contains("s.toml:9: object[0].kd-map:") && e.contains("gone.png"),
         "{e}"
     );
+    // A cut-out map whose one texel (grey 188 = 0.737) is below a 0.8 cutoff: nothing left.
+    let cut = format!("{scene}alpha-map = \"t.png\"\nalpha-cutoff = 0.8\n");
+    std::fs::write(t.file("s.toml"), &cut).unwrap();
+    let s = Scene::load(&t.file("s.toml")).unwrap();
+    assert_eq!(s.objects[0].textures.cutoff, 0.8);
+    let (_, cov) = render(&s, 32, 24, Frequency::Fragment);
+    assert!(!cov.iter().any(|&c| c));
+    std::fs::write(t.file("s.toml"), cut.replace("0.8", "1.5")).unwrap();
+    let e = Scene::load(&t.file("s.toml")).unwrap_err().to_string();
+    assert!(
+        e.contains("s.toml:11: object[0].alpha-cutoff: 1.5 is not in 0..=1"),
+        "{e}"
+    );
+}
+
+/// A cut-out map leaves the background, and what is behind, at every frequency: a white
+/// plane `-1 ≤ x, z ≤ 1` whose `-clamp` matte is two texels, 0 then 1, over a red plane
+/// below it. Bilinear between the texel centres u = ¼ and ¾ the matte is `(u − ¼)·2`, so it
+/// reaches the 0.5 cutoff at u = ½, the plane's x = 0 (u = (x + 1)/2). Each pixel's expected
+/// colour comes from casting its centre's ray, skipping pixels within 0.03 of the cut or an
+/// edge.
+#[test]
+fn cut_out_texels_leave_what_is_behind() {
+    let matte = Texture::from_rgba8(2, 1, &[9, 9, 9, 0, 9, 9, 9, 255], Encoding::Matte).unwrap();
+    assert_eq!(matte.texel(0, 1, 0), Vec4::ONE);
+    assert_eq!(matte.texel(0, 0, 0), Vec4::ZERO);
+    let mut front = Object::new("front", primitives::plane(3), Material::unlit(Vec3::ONE));
+    front.textures.alpha = Some(TextureMap {
+        texture: Arc::new(matte),
+        options: MapOptions {
+            wrap: Wrap::Clamp,
+            ..Default::default()
+        },
+    });
+    let back = Object::new("back", primitives::plane(1), Material::unlit(Vec3::X)).with_transform(
+        Mat4::from_translation(Vec3::new(0.0, -0.5, 0.0)) * Mat4::from_scale(Vec3::splat(3.0)),
+    );
+    let (eye, target, fov) = (Vec3::new(0.3, 2.5, 2.0), Vec3::ZERO, 55.0);
+    let scene = scene_of(
+        vec![back, front],
+        Camera::perspective(eye, target, fov, 0.1, 20.0),
+    );
+    let (w, h) = (96, 72);
+    for f in [Frequency::Fragment, Frequency::Vertex, Frequency::Face] {
+        let (img, _) = render(&scene, w, h, f);
+        let (mut white, mut red) = (0, 0);
+        for y in 0..h {
+            for x in 0..w {
+                let d = ray(eye, target, fov, w, h, x as f64 + 0.5, y as f64 + 0.5);
+                let on = |plane_y: f32, half: f32| {
+                    let p = eye + d * ((plane_y - eye.y) / d.y);
+                    (p.x.abs() < half - 0.03 && p.z.abs() < half - 0.03, p.x)
+                };
+                let ((in_front, px), (in_back, _)) = (on(0.0, 1.0), on(-0.5, 3.0));
+                let edge = (on(0.0, 1.06).0 && !in_front) || (in_front && px.abs() < 0.03);
+                if edge || !in_back {
+                    continue;
+                }
+                let want = if in_front && px > 0.0 {
+                    white += 1;
+                    Vec3::ONE
+                } else {
+                    red += 1;
+                    Vec3::X
+                };
+                // Interpolated terms (per vertex, per face) to rounding.
+                let got = img.get(x, y);
+                assert!(
+                    (got - want).abs().max_element() <= 1e-6,
+                    "{f:?}: pixel ({x}, {y}), plane x {px}: {got}"
+                );
+            }
+        }
+        assert!(white > 500 && red > 500, "{f:?}: {white} white, {red} red");
+    }
+}
+
+/// `map_d` through the OBJ loader: a grey PNG (no alpha channel) is the matte itself, an RGBA
+/// PNG gives its alpha; a missing one is an error on its MTL line.
+#[test]
+fn map_d_reads_grey_or_alpha() {
+    let t = Scratch::new("mapd");
+    let obj = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nusemtl a\nf 1/1 2/2 3/3\n";
+    std::fs::write(t.file("m.obj"), obj).unwrap();
+    image::GrayImage::from_pixel(1, 1, image::Luma([51]))
+        .save(t.file("grey.png"))
+        .unwrap();
+    image::RgbaImage::from_pixel(1, 1, image::Rgba([255, 255, 255, 204]))
+        .save(t.file("rgba.png"))
+        .unwrap();
+    for (file, want) in [("grey.png", 0.2), ("rgba.png", 0.8)] {
+        std::fs::write(
+            t.file("m.mtl"),
+            format!("newmtl a\nKd 1 1 1\nmap_d {file}\n"),
+        )
+        .unwrap();
+        let o = load_obj_file(&t.file("m.obj"), false).unwrap();
+        let map = o[0].textures.alpha.as_ref().expect("a cut-out map");
+        assert!((map.texture.texel(0, 0, 0).w - want).abs() < 1e-6, "{file}");
+    }
+    std::fs::write(t.file("m.mtl"), "newmtl a\n\nmap_d -clamp on gone.png\n").unwrap();
+    let e = load_obj_file(&t.file("m.obj"), false)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("m.mtl:3: map_d -clamp on gone.png: cannot read the image"),
+        "{e}"
+    );
 }

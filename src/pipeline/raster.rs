@@ -561,14 +561,22 @@ fn plane_block<S: Shader, A: Isa, const FULL: bool, const DEFER: bool>(
             }
             let y = (py - oy) as usize & (TILE as usize - 1);
             let col = (rect.bx - ox) as usize & (TILE as usize - LANES);
+            let mut comps = [[0.0; LANES]; MAX_COMPONENTS];
+            // A cut-out shader's test needs the varyings before the depth test.
+            let cuts = shader.cuts();
+            if cuts {
+                plane_varyings(isa, pl, &nc, qs, &mut comps[..n]);
+                cover = shader.keep(isa, Lanes::new(&comps[..n]), &tri.face, cover);
+                if cover == 0 {
+                    break 'row;
+                }
+            }
             let pass = depth_row(isa, tile, state, y, col, z, cover);
             if pass == 0 {
                 break 'row;
             }
-            let s = isa.splat(1.0) / qs;
-            let mut comps = [[0.0; LANES]; MAX_COMPONENTS];
-            for c in 0..n {
-                comps[c] = (pl.v0[c] + nc[c] * s).to_array();
+            if !cuts {
+                plane_varyings(isa, pl, &nc, qs, &mut comps[..n]);
             }
             let at = [y, col];
             emit::<S, A, DEFER>(
@@ -596,6 +604,21 @@ fn plane_block<S: Shader, A: Isa, const FULL: bool, const DEFER: bool>(
         }
     }
     kept
+}
+
+/// The varyings of a block row from its stepped planes: `(v0 + n·s)` with `s = 1/Σ q`.
+#[inline(always)]
+fn plane_varyings<A: Isa>(
+    isa: A,
+    pl: &Planes<A>,
+    nc: &[A::F; MAX_COMPONENTS],
+    qs: A::F,
+    out: &mut [[f32; LANES]],
+) {
+    let s = isa.splat(1.0) / qs;
+    for (c, dst) in out.iter_mut().enumerate() {
+        *dst = (pl.v0[c] + nc[c] * s).to_array();
+    }
 }
 
 /// The lanes of the block row whose first sample has edge values `base` that lie inside
@@ -661,13 +684,24 @@ fn block<S: Shader, A: Isa, const FULL: bool, const DEFER: bool>(
         // Masked so the compiler sees every index inside the tile (no bounds checks).
         let y = (py - oy) as usize & (TILE as usize - 1);
         let col = (rect.bx - ox) as usize & (TILE as usize - LANES);
+        let n = S::Varyings::COMPONENTS;
+        let mut comps = [[0.0; LANES]; MAX_COMPONENTS];
+        // A cut-out shader's test needs the varyings before the depth test.
+        let cuts = shader.cuts();
+        if cuts {
+            interpolate(isa, tri, &l, &mut comps[..n]);
+            cover = shader.keep(isa, Lanes::new(&comps[..n]), &tri.face, cover);
+            if cover == 0 {
+                continue;
+            }
+        }
         let pass = depth_row(isa, tile, state, y, col, z, cover);
         if pass == 0 {
             continue;
         }
-        let n = S::Varyings::COMPONENTS;
-        let mut comps = [[0.0; LANES]; MAX_COMPONENTS];
-        interpolate(isa, tri, &l, &mut comps[..n]);
+        if !cuts {
+            interpolate(isa, tri, &l, &mut comps[..n]);
+        }
         emit::<S, A, DEFER>(
             isa,
             shader,
@@ -788,6 +822,21 @@ pub fn point<S: Shader, A: Isa>(
         p.xy[1] as usize - tile.origin[1] as usize,
     ];
     let idx = y * TILE as usize + x;
+    // The pixel's lane in its run of LANES, as the block rows see it.
+    let (run, lane) = (idx & !(LANES - 1), idx % LANES);
+    let n = S::Varyings::COMPONENTS;
+    let one = |comps: &mut [[f32; LANES]; MAX_COMPONENTS]| {
+        for (c, dst) in comps[..n].iter_mut().enumerate() {
+            dst[lane] = p.var.component(c);
+        }
+    };
+    if shader.cuts() {
+        let mut comps = [[0.0; LANES]; MAX_COMPONENTS];
+        one(&mut comps);
+        if shader.keep(isa, Lanes::new(&comps[..n]), &p.face, 1 << lane) == 0 {
+            return 0;
+        }
+    }
     // Passes only when z < stored (so NaN fails), as the block test does.
     let nearer = p.z < tile.depth[idx];
     if state.depth_test && !nearer {
@@ -796,8 +845,6 @@ pub fn point<S: Shader, A: Isa>(
     if state.depth_write {
         tile.depth[idx] = p.z;
     }
-    // The pixel's lane in its run of LANES, as the block rows see it.
-    let (run, lane) = (idx & !(LANES - 1), idx % LANES);
     if state.defers::<S>() {
         scratch.prepare(&p.face);
         for (c, dst) in scratch.varyings(run).iter_mut().enumerate() {
@@ -809,11 +856,8 @@ pub fn point<S: Shader, A: Isa>(
         scratch.pending[y] |= 1 << x;
     } else {
         // Through `fragments` and the blend, as the block path shades and writes.
-        let n = S::Varyings::COMPONENTS;
         let mut comps = [[0.0; LANES]; MAX_COMPONENTS];
-        for (c, dst) in comps[..n].iter_mut().enumerate() {
-            dst[lane] = p.var.component(c);
-        }
+        one(&mut comps);
         let (mask, mut out) = (1 << lane, [[0.0; LANES]; 3]);
         shader.fragments(
             isa,

@@ -126,6 +126,27 @@ pub trait Shader: Sync {
     }
     /// The per-face value of the triangle with these vertex indices.
     fn face(&self, indices: [u32; 3]) -> Self::Face;
+
+    /// Whether [`Shader::keep`] may cut fragments out (an alpha test); asked once per
+    /// triangle. `false` (the default): every covered fragment goes to the depth test.
+    #[inline(always)]
+    fn cuts(&self) -> bool {
+        false
+    }
+    /// The lanes of `mask` that survive a cut-out test (GLSL `discard` before the depth test
+    /// and write: a cut fragment leaves depth and colour as they were, so what lies behind
+    /// shows through). Called only when [`Shader::cuts`] is true, with each lane's varyings
+    /// and the triangle's face value, before the depth test; its default keeps every lane.
+    #[inline(always)]
+    fn keep<A: Isa>(
+        &self,
+        _isa: A,
+        _varyings: Lanes<'_, Self::Varyings>,
+        _face: &Self::Face,
+        mask: u8,
+    ) -> u8 {
+        mask
+    }
     /// Linear RGB colour of a fragment.
     fn fragment(&self, varyings: &Self::Varyings, face: &Self::Face) -> Vec3;
 

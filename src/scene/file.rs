@@ -91,6 +91,9 @@ struct ObjectSpec {
     ks_map: Option<PathBuf>,
     ka_map: Option<PathBuf>,
     normal_map: Option<PathBuf>,
+    /// A cut-out map (alpha, else grey) and its threshold.
+    alpha_map: Option<PathBuf>,
+    alpha_cutoff: Option<f32>,
     shading: Option<Frequency>,
     translate: Option<[f32; 3]>,
     rotate: Option<[f32; 3]>,
@@ -200,18 +203,14 @@ pub fn parse_with(text: &str, path: &Path, defaults: &obj::ObjOptions) -> Result
             }
         };
         name_parts(&mut parts, o, &what, material.as_ref(), transform_of(o));
-        for (key, file, slot) in [
-            ("kd-map", &o.kd_map, 0),
-            ("ks-map", &o.ks_map, 1),
-            ("ka-map", &o.ka_map, 2),
-            ("normal-map", &o.normal_map, 3),
+        for (key, file, slot, encoding) in [
+            ("kd-map", &o.kd_map, 0, Encoding::Srgb),
+            ("ks-map", &o.ks_map, 1, Encoding::Srgb),
+            ("ka-map", &o.ka_map, 2, Encoding::Srgb),
+            ("normal-map", &o.normal_map, 3, Encoding::Linear),
+            ("alpha-map", &o.alpha_map, 4, Encoding::Matte),
         ] {
             let Some(file) = file else { continue };
-            let encoding = if slot == 3 {
-                Encoding::Linear
-            } else {
-                Encoding::Srgb
-            };
             let map = super::read_input(&obj::resolve(&base, file))
                 .map_err(|e| e.to_string())
                 .and_then(|b| Texture::decode(&b, encoding))
@@ -219,7 +218,20 @@ pub fn parse_with(text: &str, path: &Path, defaults: &obj::ObjOptions) -> Result
             let map = TextureMap::new(map);
             for part in &mut parts {
                 let t = &mut part.textures;
-                *[&mut t.kd, &mut t.ks, &mut t.ka, &mut t.normal][slot] = Some(map.clone());
+                *[&mut t.kd, &mut t.ks, &mut t.ka, &mut t.normal, &mut t.alpha][slot] =
+                    Some(map.clone());
+            }
+        }
+        if let Some(c) = o.alpha_cutoff {
+            if !(0.0..=1.0).contains(&c) {
+                let line = key_line(text, i, "alpha-cutoff");
+                return Err(perr(
+                    line,
+                    format!("{what}.alpha-cutoff: {c} is not in 0..=1"),
+                ));
+            }
+            for part in &mut parts {
+                part.textures.cutoff = c;
             }
         }
         objects.extend(parts);

@@ -5,7 +5,8 @@
 //! ignored, as three.js's MTLLoader does (Blender writes `Ka 1 1 1` for every material that is
 //! not a mirror, so under the common scene's ambient of 1 it would saturate every asset).
 //! `illum 0` is an unlit constant colour (Kd), `illum 1` has no highlight. `map_Kd`,
-//! `map_Ks` and `map_Ka` (with `-o`, `-s`, `-clamp`) become the object's [`Textures`],
+//! `map_Ks`, `map_Ka`, `norm` and `map_d` (a cut-out; the scalar `d` is ignored, there is no
+//! blending) with `-o`, `-s`, `-clamp` become the object's [`Textures`],
 //! read relative to the MTL file; a map that cannot be read or decoded is an error naming
 //! the MTL file and line. Missing normals are generated, welded by position with a crease
 //! angle ([`Mesh::with_welded_normals`]).
@@ -319,7 +320,7 @@ struct Library {
 }
 
 /// Textures decoded so far, by path relative to the OBJ and encoding.
-type TextureCache = std::collections::HashMap<(PathBuf, bool), Arc<Texture>>;
+type TextureCache = std::collections::HashMap<(PathBuf, Encoding), Arc<Texture>>;
 
 /// The maps of MTL material `m`: each map statement's options parsed, its image read
 /// relative to the library that defines the material and decoded (once per file). An error
@@ -340,12 +341,18 @@ fn textures_of(
         None => ("map_Bump", &m.normal_texture),
     };
     let slots = [
-        ("map_Kd", &m.diffuse_texture, &mut out.kd, true),
-        ("map_Ks", &m.specular_texture, &mut out.ks, true),
-        ("map_Ka", &m.ambient_texture, &mut out.ka, true),
-        (bump_key, bump, &mut out.normal, false),
+        ("map_Kd", &m.diffuse_texture, &mut out.kd, Encoding::Srgb),
+        ("map_Ks", &m.specular_texture, &mut out.ks, Encoding::Srgb),
+        ("map_Ka", &m.ambient_texture, &mut out.ka, Encoding::Srgb),
+        (bump_key, bump, &mut out.normal, Encoding::Linear),
+        (
+            "map_d",
+            &m.dissolve_texture,
+            &mut out.alpha,
+            Encoding::Matte,
+        ),
     ];
-    for (key, statement, slot, srgb) in slots {
+    for (key, statement, slot, encoding) in slots {
         let Some(statement) = statement else { continue };
         // The library that defines this material, and the statement's line in it.
         let (lib, line) = locate_map(libraries, &m.name, key, statement);
@@ -359,7 +366,7 @@ fn textures_of(
         let file = PathBuf::from(file.replace('\\', "/"));
         let dir = lib.and_then(|l| l.name.parent()).unwrap_or(Path::new(""));
         let rel = dir.join(&file);
-        let texture = match cache.get(&(rel.clone(), srgb)) {
+        let texture = match cache.get(&(rel.clone(), encoding)) {
             Some(t) => t.clone(),
             None => {
                 let bytes = match read(&rel) {
@@ -367,21 +374,16 @@ fn textures_of(
                     Err(_) if skip_unreadable => continue,
                     Err(e) => return Err(fail(format!("cannot read the image: {e}"))),
                 };
-                let encoding = if srgb {
-                    Encoding::Srgb
-                } else {
-                    Encoding::Linear
-                };
                 let t = Texture::decode(&bytes, encoding)
                     .map_err(|e| fail(format!("{}: {e}", file.display())))?;
                 let t = Arc::new(t);
-                cache.insert((rel, srgb), t.clone());
+                cache.insert((rel, encoding), t.clone());
                 t
             }
         };
         // A `bump` map is a height map unless its image looks like a tangent-space normal
         // map (mean colour near (0.5, 0.5, ≥ 0.6): normals pointing out of the surface).
-        if !srgb && key != "norm" && !looks_like_normal_map(&texture) {
+        if key == "map_Bump" && !looks_like_normal_map(&texture) {
             continue;
         }
         *slot = Some(TextureMap { texture, options });

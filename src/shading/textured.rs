@@ -9,6 +9,9 @@
 //!   modulate with a separate specular colour, exact wherever the factors are constant;
 //! - per face: the same with the terms evaluated once, at the centroid.
 //!
+//! A cut-out map (`map_d`) discards fragments below its cutoff before the depth test, at
+//! every frequency, so what lies behind shows through.
+//!
 //! A normal map perturbs the normal per fragment only: the per-vertex and per-face
 //! frequencies evaluate the equation where there is no pixel, so they ignore it.
 
@@ -17,7 +20,8 @@ use glam::{Vec2, Vec3, Vec4};
 use super::SurfaceInputs;
 use crate::brdf::Material;
 use crate::illumination::{shade, shade_terms, Terms};
-use crate::pipeline::shader::Shader;
+use crate::pipeline::shader::{Lanes, Shader, LANES};
+use crate::simd::Isa;
 use crate::texture::{Footprint, Textures};
 
 /// A surface with texture coordinates and maps, drawn at `width × height` pixels.
@@ -50,6 +54,31 @@ impl TexturedInputs<'_> {
             self.width,
             self.height,
         )
+    }
+
+    /// Clip-space `w` of world point `p` alone: row 3 of `view_proj * p`, in glam's order
+    /// (the same bits as the full product).
+    #[inline]
+    fn w_of(&self, p: Vec3) -> f32 {
+        let m = &self.surface.view_proj;
+        ((m.x_axis.w * p.x + m.y_axis.w * p.y) + m.z_axis.w * p.z) + m.w_axis.w
+    }
+
+    fn cuts(&self) -> bool {
+        self.textures.alpha.is_some()
+    }
+
+    /// The lanes of `mask` whose `(uv, w)` pass the alpha test.
+    #[inline]
+    fn keep(&self, fp: &Footprint, mask: u8, uv_w: impl Fn(usize) -> UvW) -> u8 {
+        let mut kept = 0;
+        for i in 0..LANES {
+            if mask >> i & 1 != 0 {
+                let (uv, w) = uv_w(i);
+                kept |= (self.textures.opaque(uv, &fp.derivatives(w, uv)) as u8) << i;
+            }
+        }
+        kept
     }
 
     #[inline]
@@ -89,12 +118,21 @@ impl Shader for TexturedFragmentShader<'_> {
         self.0.footprint(t)
     }
 
+    fn cuts(&self) -> bool {
+        self.0.cuts()
+    }
+
+    fn keep<A: Isa>(&self, _: A, v: Lanes<'_, Self::Varyings>, fp: &Footprint, mask: u8) -> u8 {
+        self.0.keep(fp, mask, |i| {
+            let (p, _, (uv, _)) = v.get(i);
+            (uv, self.0.w_of(p))
+        })
+    }
+
     #[inline]
     fn fragment(&self, (p, n, (uv, t)): &Self::Varyings, fp: &Footprint) -> Vec3 {
         let s = &self.0.surface;
-        // Clip-space w alone: row 3 of `view_proj * p`, in glam's order (the same bits).
-        let m = &s.view_proj;
-        let w = ((m.x_axis.w * p.x + m.y_axis.w * p.y) + m.z_axis.w * p.z) + m.w_axis.w;
+        let w = self.0.w_of(*p);
         // The uv derivatives once per pixel, shared by all the maps.
         let d = fp.derivatives(w, *uv);
         let maps = self.0.textures;
@@ -133,6 +171,14 @@ impl Shader for TexturedVertexShader<'_> {
         self.0.footprint(t)
     }
 
+    fn cuts(&self) -> bool {
+        self.0.cuts()
+    }
+
+    fn keep<A: Isa>(&self, _: A, v: Lanes<'_, Self::Varyings>, fp: &Footprint, mask: u8) -> u8 {
+        self.0.keep(fp, mask, |i| v.get(i).1 .1)
+    }
+
     #[inline]
     fn fragment(&self, ((a, d), (s, (uv, w))): &Self::Varyings, fp: &Footprint) -> Vec3 {
         let terms = Terms {
@@ -165,6 +211,14 @@ impl Shader for TexturedFaceShader<'_> {
         }
         let terms = self.0.terms((a + b + c) / 3.0, n.normalize_or_zero());
         (terms, self.0.footprint(t))
+    }
+
+    fn cuts(&self) -> bool {
+        self.0.cuts()
+    }
+
+    fn keep<A: Isa>(&self, _: A, v: Lanes<'_, UvW>, (_, fp): &Self::Face, mask: u8) -> u8 {
+        self.0.keep(fp, mask, |i| v.get(i))
     }
 
     #[inline]

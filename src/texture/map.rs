@@ -161,7 +161,7 @@ impl TextureMap {
 /// The texture maps of an object; each multiplies a coefficient of its material (MTL:
 /// "the map's value is multiplied by the `K` value"). Meshes without texture coordinates
 /// ignore them.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Textures {
     /// `map_Kd`: multiplies `kd`, and `ka` when there is no `map_Ka`.
     pub kd: Option<TextureMap>,
@@ -172,6 +172,25 @@ pub struct Textures {
     /// `norm`, or `map_Bump`/`bump` holding a normal map: a tangent-space normal map
     /// (linear RGB, `n = 2·rgb − 1`, +Z out of the surface), applied per fragment.
     pub normal: Option<TextureMap>,
+    /// `map_d`: a cut-out ([`Encoding::Matte`](super::Encoding::Matte)); a fragment whose
+    /// sampled value is below [`Textures::cutoff`] is discarded before the depth test.
+    pub alpha: Option<TextureMap>,
+    /// The alpha test's threshold: 0.5 by default (glTF's `alphaCutoff` default; MTL has none).
+    pub cutoff: f32,
+}
+
+impl Default for Textures {
+    /// No maps, cutoff 0.5.
+    fn default() -> Self {
+        Textures {
+            kd: None,
+            ks: None,
+            ka: None,
+            normal: None,
+            alpha: None,
+            cutoff: 0.5,
+        }
+    }
 }
 
 /// The factors the maps give at one pixel: `[ka, kd, ks]`, white where a map is absent.
@@ -180,7 +199,21 @@ pub type Factors = [Vec3; 3];
 impl Textures {
     /// Whether any map is set.
     pub fn is_empty(&self) -> bool {
-        self.kd.is_none() && self.ks.is_none() && self.ka.is_none() && self.normal.is_none()
+        self.kd.is_none()
+            && self.ks.is_none()
+            && self.ka.is_none()
+            && self.normal.is_none()
+            && self.alpha.is_none()
+    }
+
+    /// Whether the fragment at `uv` (derivatives `d`) survives the alpha test: the cut-out
+    /// map's value is at least the cutoff (so NaN is cut). Always, without a map.
+    #[inline]
+    pub fn opaque(&self, uv: Vec2, d: &[f32; 4]) -> bool {
+        match &self.alpha {
+            Some(m) => m.sample(uv, d).w >= self.cutoff,
+            None => true,
+        }
     }
 
     /// The normal at a pixel: the map's tangent-space normal `2·rgb − 1` in the frame of the

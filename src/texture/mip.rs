@@ -11,13 +11,16 @@ pub const MAX_TEXTURE_DIMENSION: u32 = 16384;
 pub const MAX_TEXTURE_TEXELS: u64 = 1 << 24;
 
 /// How a map's 8-bit values become linear values.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Encoding {
     /// Colour maps (`map_Kd`, `map_Ks`, `map_Ka`): RGB decoded from sRGB (IEC 61966-2-1),
     /// alpha linear — how every viewer treats colour images.
     Srgb,
-    /// Data maps (`map_d`, normal maps): every channel linear, `code / 255`.
+    /// Data maps (normal maps): every channel linear, `code / 255`.
     Linear,
+    /// Cut-out maps (`map_d`): one linear value, `code / 255`, in every channel — the image's
+    /// alpha if its colour type has one, else its first channel (grey; red of an RGB image).
+    Matte,
 }
 
 /// The texels of a level: linear floats, or 8-bit codes decoded through the texture's table
@@ -88,7 +91,7 @@ impl Texture {
     fn pyramid(level0: Level, encoding: Encoding) -> Texture {
         let lut = Box::new(std::array::from_fn(|c| match encoding {
             Encoding::Srgb => crate::output::srgb_to_linear(c as f32 / 255.0),
-            Encoding::Linear => c as f32 / 255.0,
+            Encoding::Linear | Encoding::Matte => c as f32 / 255.0,
         }));
         let mut t = Texture {
             levels: vec![level0],
@@ -115,7 +118,7 @@ impl Texture {
     fn encode(&self, v: Vec4) -> [u8; 4] {
         let rgb = |x: f32| match self.encoding {
             Encoding::Srgb => crate::output::linear_to_srgb8(x),
-            Encoding::Linear => crate::output::to_u8(x),
+            Encoding::Linear | Encoding::Matte => crate::output::to_u8(x),
         };
         [rgb(v.x), rgb(v.y), rgb(v.z), crate::output::to_u8(v.w)]
     }
@@ -157,7 +160,8 @@ impl Texture {
         })
     }
 
-    /// A texture from 8-bit RGBA bytes (row 0 at the top) in the given encoding.
+    /// A texture from 8-bit RGBA bytes (row 0 at the top) in the given encoding
+    /// ([`Encoding::Matte`] takes the alpha bytes).
     pub fn from_rgba8(
         width: u32,
         height: u32,
@@ -173,7 +177,10 @@ impl Texture {
         }
         let codes = rgba
             .chunks_exact(4)
-            .map(|p| [p[0], p[1], p[2], p[3]])
+            .map(|p| match encoding {
+                Encoding::Matte => [p[3]; 4],
+                _ => [p[0], p[1], p[2], p[3]],
+            })
             .collect();
         let level0 = Level {
             width,
@@ -207,7 +214,13 @@ impl Texture {
         limits.max_alloc = Some(MAX_TEXTURE_TEXELS * 16);
         reader.limits(limits);
         let img = reader.decode().map_err(|e| format!("cannot decode: {e}"))?;
-        let rgba = img.to_rgba8();
+        let mut rgba = img.to_rgba8();
+        if encoding == Encoding::Matte && !img.color().has_alpha() {
+            // A grey (or RGB) matte: its first channel is the value.
+            for p in rgba.pixels_mut() {
+                p.0[3] = p.0[0];
+            }
+        }
         Texture::from_rgba8(rgba.width(), rgba.height(), rgba.as_raw(), encoding)
     }
 
