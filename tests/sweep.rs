@@ -53,3 +53,54 @@ fn small_sweep_writes_every_cell_and_chart() {
         .windows(2)
         .all(|w| w[0].median_ms <= w[1].median_ms && w[0].error.rmse >= w[1].error.rmse));
 }
+
+/// `Plan::images` keeps every cell's image and the reference as float EXR: each file holds
+/// exactly the linear values of that cell's render (bit for bit, from a fresh render of the
+/// same scene and options) and of the analytic reference.
+#[test]
+fn kept_images_hold_the_float_values() {
+    let t = Scratch::new("sweep-images");
+    let mut plan = Plan::new(true);
+    plan.scenes = vec![BuiltIn::Highlight];
+    plan.resolutions = vec![32];
+    plan.frequencies = vec![Frequency::Vertex, Frequency::Fragment];
+    plan.images = Some(t.path().join("images"));
+    let cells = sweep::run(&plan, |_, _, _| {}).unwrap();
+    let dir = t.path().join("images");
+    let load = |name: &str| {
+        let (img, float) = illume::Image::load(dir.join(name)).unwrap();
+        assert!(float, "{name}");
+        img
+    };
+    let level0 = BuiltIn::Highlight.levels(true)[0];
+    let (scene, surfaces) = BuiltIn::Highlight.build(level0);
+    let reference = illume::reference::render(&scene, &surfaces, 32, 32);
+    assert_eq!(
+        load("highlight-32-reference.exr").pixels,
+        reference.image.pixels
+    );
+    for c in &cells {
+        let name = c.image.as_deref().expect("kept");
+        assert_eq!(
+            name,
+            format!("highlight-32-{}-{}.exr", c.level, c.frequency)
+        );
+        let (scene, _) = BuiltIn::Highlight.build(c.level);
+        let opts = illume::RenderOptions {
+            width: 32,
+            height: 32,
+            shading: Some(c.frequency.parse().unwrap()),
+            max_error: plan.max_error,
+            ..Default::default()
+        };
+        let mut r = illume::Renderer::new(&scene, &opts).unwrap();
+        r.frame();
+        assert_eq!(load(name).pixels, r.image().pixels, "{name}");
+    }
+    // Without the option nothing is kept.
+    plan.images = None;
+    assert!(sweep::run(&plan, |_, _, _| {})
+        .unwrap()
+        .iter()
+        .all(|c| c.image.is_none()));
+}

@@ -60,6 +60,10 @@ struct SweepArgs {
     /// Output folder.
     #[arg(long, default_value = "sweep")]
     out: PathBuf,
+    /// Also keep every cell's image and each scene's reference as linear float OpenEXR in
+    /// OUT/images (unclamped; `illume compare` reads them).
+    #[arg(long)]
+    images: bool,
     /// Worker threads (default: one per core).
     #[arg(long)]
     threads: Option<usize>,
@@ -231,6 +235,7 @@ fn sweep(a: SweepArgs) -> Result<(), String> {
         plan.resolutions = a.resolutions.clone();
     }
     plan.max_error = a.max_error / 255.0;
+    plan.images = a.images.then(|| a.out.join("images"));
     let bar = indicatif::ProgressBar::new(plan.cells() as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} cells, {elapsed} {msg}")

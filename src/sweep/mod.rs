@@ -29,6 +29,9 @@ pub struct Plan {
     pub quick: bool,
     /// Error budget of `auto`.
     pub max_error: f32,
+    /// Where to keep every cell's image and each reference as linear float OpenEXR
+    /// (`{scene}-{res}-{level}-{freq}.exr`, `{scene}-{res}-reference.exr`); `None` keeps none.
+    pub images: Option<PathBuf>,
 }
 
 impl Plan {
@@ -49,6 +52,7 @@ impl Plan {
             ],
             quick,
             max_error: crate::shading::DEFAULT_BUDGET,
+            images: None,
         }
     }
 
@@ -93,6 +97,9 @@ pub struct Cell {
     pub fragments: u64,
     /// Errors against the analytic reference.
     pub error: ErrorStats,
+    /// The file of the kept image in [`Plan::images`], if kept.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub image: Option<String>,
 }
 
 /// Runs the plan; `progress` is called after each cell with (done, total).
@@ -100,13 +107,31 @@ pub fn run(plan: &Plan, mut progress: impl FnMut(usize, usize, &Cell)) -> Result
     let total = plan.cells();
     let (warm, timed) = plan.repeats();
     let mut cells = Vec::with_capacity(total);
+    if let Some(dir) = &plan.images {
+        std::fs::create_dir_all(dir).map_err(|source| Error::Io {
+            path: dir.clone(),
+            source,
+        })?;
+    }
+    // Writes `img` as `name` into the image folder; its name, or `None` without one.
+    let keep = |name: String, img: &crate::output::Image| -> Result<Option<String>> {
+        let Some(dir) = &plan.images else {
+            return Ok(None);
+        };
+        img.save_float(dir.join(&name))?;
+        Ok(Some(name))
+    };
     for &scene_id in &plan.scenes {
         for &res in &plan.resolutions {
             let mut reference = None;
             for level in scene_id.levels(plan.quick) {
                 let (scene, surfaces) = scene_id.build(level);
-                let r = reference
-                    .get_or_insert_with(|| crate::reference::render(&scene, &surfaces, res, res));
+                if reference.is_none() {
+                    let r = crate::reference::render(&scene, &surfaces, res, res);
+                    keep(format!("{}-{res}-reference.exr", scene_id.name()), &r.image)?;
+                    reference = Some(r);
+                }
+                let r = reference.as_ref().expect("just set");
                 for &f in &plan.frequencies {
                     let opts = RenderOptions {
                         width: res,
@@ -129,6 +154,10 @@ pub fn run(plan: &Plan, mut progress: impl FnMut(usize, usize, &Cell)) -> Result
                         median_ms: median.frame_ms,
                         fragments: median.draw.fragments_shaded,
                         error: compare(&img, &r.image, Some(&cov), Some(&r.coverage)),
+                        image: keep(
+                            format!("{}-{res}-{level}-{}.exr", scene_id.name(), f.name()),
+                            &img,
+                        )?,
                     };
                     cells.push(cell);
                     progress(cells.len(), total, cells.last().expect("just pushed"));
