@@ -114,20 +114,24 @@ impl<'s> Renderer<'s> {
             .objects
             .iter()
             .map(|o| {
-                let mesh = if o.transform == Mat4::IDENTITY {
+                let mut mesh = if o.transform == Mat4::IDENTITY {
                     o.mesh.clone()
                 } else {
                     Arc::new(o.mesh.transformed(o.transform))
                 };
+                // A normal map needs tangents, and MikkTSpace may split vertices on seams.
+                let mut tangents = Vec::new();
+                if o.textures.normal.is_some() {
+                    if let Some((split, t)) = crate::scene::tangents::tangents(&mesh) {
+                        (mesh, tangents) = (Arc::new(split), t);
+                    }
+                }
                 ObjectDraw {
                     ranges: IndexRanges::new(mesh.positions.len(), &mesh.indices),
                     cones: ClusterCones::new(&mesh.positions, &mesh.indices),
                     frequency: opts.shading.or(o.shading).unwrap_or(scene.shading),
                     textured: !o.textures.is_empty() && mesh.uvs.is_some(),
-                    tangents: match o.textures.normal {
-                        Some(_) => crate::scene::tangents::tangents(&mesh).unwrap_or_default(),
-                        None => Vec::new(),
-                    },
+                    tangents,
                     material: match opts.reflection {
                         Some(k) => o.material.with_model(k),
                         None => o.material.clone(),
