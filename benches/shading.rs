@@ -78,6 +78,8 @@ fn lights() -> Vec<(&'static str, Light)> {
                 cone: Some(Cone {
                     half_angle_deg: 40.0,
                     soft_edge_deg: 0.0,
+
+                    falloff: Default::default(),
                 }),
                 flaps: None,
             }),

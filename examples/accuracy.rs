@@ -56,6 +56,8 @@ fn main() -> Result<(), illume::Error> {
                 cone: Some(Cone {
                     half_angle_deg: 24.0,
                     soft_edge_deg: 2.0,
+
+                    falloff: Default::default(),
                 }),
                 flaps: None,
             }),

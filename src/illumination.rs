@@ -58,7 +58,7 @@ pub fn light_contribution(material: &Material, light: &Light, p: Vec3, n: Vec3, 
                 // abs(N·L) analogue: light arriving from either side of the surface.
                 phi += area.projected_solid_angle(p, -n);
             }
-            let mut out = material.kd * area.radiance * phi;
+            let mut out = material.kd * area.radiance * (phi * material.area_diffuse_weight());
             if material.has_specular() && v != Vec3::ZERO {
                 area.for_each_incident(p, |inc| {
                     out += inc.intensity * material.response(n, inc.l, v).specular;
@@ -123,7 +123,7 @@ pub fn shade_terms(material: &Material, lighting: &Lighting, p: Vec3, n: Vec3, v
                 if material.two_sided {
                     phi += area.projected_solid_angle(p, -n);
                 }
-                t.diffuse += material.kd * area.radiance * phi;
+                t.diffuse += material.kd * area.radiance * (phi * material.area_diffuse_weight());
                 if material.has_specular() && v != Vec3::ZERO {
                     area.for_each_incident(p, |inc| {
                         t.specular += inc.intensity * material.response(n, inc.l, v).specular;
@@ -340,6 +340,8 @@ mod tests {
                 cone: Some(Cone {
                     half_angle_deg: 30.0,
                     soft_edge_deg: 5.0,
+
+                    falloff: Default::default(),
                 }),
                 flaps: Some(Flaps {
                     x: Some([-1.0, 1.0]),

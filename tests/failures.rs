@@ -116,6 +116,8 @@ fn gouraud_misses_a_spot_cone_inside_large_triangles() {
         cone: Some(Cone {
             half_angle_deg: 18.0,
             soft_edge_deg: 0.0,
+
+            falloff: Default::default(),
         }),
         flaps: None,
     });

@@ -152,6 +152,8 @@ fn warn_spot_falloff_cone_and_flaps() {
         Some(Cone {
             half_angle_deg: 18.0,
             soft_edge_deg: 0.0,
+
+            falloff: Default::default(),
         }),
         None,
     );
@@ -269,6 +271,11 @@ fn point_light_attenuation_at_known_distances() {
             &(|d: f32| (1.0 / (1.0 + 0.1 * d + 0.02 * d * d)).min(1.0)) as &dyn Fn(f32) -> f32,
         ),
         (Attenuation::InverseSquare, &|d: f32| 1.0 / (d * d)),
+        // KHR_lights_punctual's window: 1/d² · clamp(1 − (d/r)⁴, 0, 1)², here r = 7.
+        (Attenuation::Windowed { range: 7.0 }, &|d: f32| {
+            let w = (1.0 - (d / 7.0).powi(4)).clamp(0.0, 1.0);
+            w * w / (d * d)
+        }),
     ] {
         let light = PointLight {
             position: Vec3::new(0.0, h, 0.0),
@@ -442,6 +449,8 @@ fn gouraud_loses_a_spot_light_inside_a_large_triangle() {
         Some(Cone {
             half_angle_deg: 10.0,
             soft_edge_deg: 0.0,
+
+            falloff: Default::default(),
         }),
         None,
     );

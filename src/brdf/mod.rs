@@ -34,11 +34,13 @@
 
 pub mod cook_torrance;
 pub mod fresnel;
+pub mod metallic_roughness;
 pub mod microfacet;
 pub mod phong;
 
 pub use cook_torrance::{CookTorrance, Distribution, Geometry};
 pub use fresnel::{Fresnel, FresnelApprox, METALS};
+pub use metallic_roughness::MetallicRoughness;
 
 use glam::Vec3;
 use serde::Deserialize;
@@ -86,12 +88,17 @@ pub enum Reflection {
     },
     /// Cook–Torrance: specular `ks·(N·L)·ρs`, `ρs = F·D·G/(π (N·V)(N·L))`.
     CookTorrance(CookTorrance),
+    /// glTF 2.0 metallic-roughness ([`MetallicRoughness`]): `kd` is the base colour, the
+    /// diffuse `kd·(1 − m)(1 − F_d)/π·(N·L)`, the specular `ks·F·D·V·(N·L)` (GGX, separable
+    /// Smith, Schlick with F0 = lerp(0.04, kd, m)); `ks` is 1 for a glTF material.
+    MetallicRoughness(MetallicRoughness),
 }
 
 /// The weights of one light direction: reflected intensity = `Ip·f·(kd·diffuse + specular)`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Response {
-    /// The cosine factor `(N·L)` of the diffuse term (to be multiplied by `kd`).
+    /// The diffuse weight to be multiplied by `kd`: the cosine `(N·L)` (for glTF's
+    /// metallic-roughness, `(1 − m)(1 − F_d)/π·(N·L)`).
     pub diffuse: f32,
     /// The whole specular term including `ks` (RGB).
     pub specular: Vec3,
@@ -127,6 +134,20 @@ impl Material {
             ks: Vec3::ZERO,
             model: Reflection::Unlit,
             two_sided: false,
+        }
+    }
+
+    /// What multiplies `kd·radiance·Φ` (the projected solid angle) for an area light's
+    /// diffuse term: 1, except glTF's metallic-roughness, whose diffuse BRDF is
+    /// `(1 − m)(1 − F_d)·c/π`, taken with `F_d` at normal incidence (0.04) since the area's
+    /// directions vary.
+    pub fn area_diffuse_weight(&self) -> f32 {
+        match self.model {
+            Reflection::MetallicRoughness(mr) => {
+                (1.0 - mr.metallic) * (1.0 - metallic_roughness::DIELECTRIC_F0)
+                    / std::f32::consts::PI
+            }
+            _ => 1.0,
         }
     }
 
@@ -169,6 +190,17 @@ impl Material {
                 self.ks * s
             }
             Reflection::CookTorrance(ct) => ct.specular(self.ks, n, l, v),
+            Reflection::MetallicRoughness(mr) => {
+                let (diffuse, specular) = mr.response(self.kd, n, l, v);
+                return Response {
+                    diffuse,
+                    specular: if spec_ok {
+                        self.ks * specular
+                    } else {
+                        Vec3::ZERO
+                    },
+                };
+            }
         };
         Response {
             diffuse: cos,
@@ -186,6 +218,7 @@ impl Material {
             Reflection::Unlit | Reflection::Lambert => Ok(()),
             Reflection::Phong { n, .. } | Reflection::BlinnPhong { n, .. } => check_nonneg("n", *n),
             Reflection::CookTorrance(ct) => ct.validate(),
+            Reflection::MetallicRoughness(mr) => mr.validate(),
         }
     }
 }
@@ -486,6 +519,11 @@ impl Material {
             Reflection::Phong { n, .. } | Reflection::BlinnPhong { n, .. } => n,
             Reflection::CookTorrance(ct) => {
                 let m = ct.roughness.max(1e-3);
+                (2.0 / (m * m) - 2.0).max(0.0)
+            }
+            // GGX α = roughness² against Beckmann m: the same correspondence (α ≈ m).
+            Reflection::MetallicRoughness(mr) => {
+                let m = (mr.roughness * mr.roughness).max(1e-3);
                 (2.0 / (m * m) - 2.0).max(0.0)
             }
         };

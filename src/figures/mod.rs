@@ -161,6 +161,8 @@ fn warn(p: f32, cone: Option<f32>, flaps: Option<Flaps>) -> SpotLight {
         cone: cone.map(|d| Cone {
             half_angle_deg: d,
             soft_edge_deg: 0.0,
+
+            falloff: Default::default(),
         }),
         flaps,
     }

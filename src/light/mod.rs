@@ -16,7 +16,8 @@
 //! axis = [0, -1, 0]
 //! exponent = 4
 //! intensity = [1, 0.9, 0.8] # or one number (grey)
-//! attenuation = { c1 = 1, c2 = 0.1, c3 = 0.01 }  # or "inverse-square"; omitted = none
+//! attenuation = { c1 = 1, c2 = 0.1, c3 = 0.01 }  # or "inverse-square", or { range = 10 }
+//!                           # (glTF's windowed 1/d²); omitted = none
 //! cone = { half-angle = 18, soft-edge = 0 }      # or cone = 18
 //! flaps = { x = [-1, 1], z = [-1, 1], frame = "world" }
 //! ```
@@ -31,7 +32,7 @@ mod spot;
 pub use area::{stratified, AreaLight, AreaShape, EmitterSample, DISK_POLYGON_SIDES};
 pub use directional::DirectionalLight;
 pub use point::PointLight;
-pub use spot::{Cone, FlapFrame, Flaps, SpotLight};
+pub use spot::{Cone, ConeFalloff, FlapFrame, Flaps, SpotLight};
 
 use glam::Vec3;
 use serde::de::{self, Deserializer, MapAccess, Visitor};
@@ -71,6 +72,12 @@ pub enum Attenuation {
     },
     /// `f_att = 1/d²` (physical falloff; `d` is clamped to at least [`MIN_DISTANCE`]).
     InverseSquare,
+    /// `f_att = clamp(1 − (d/range)⁴, 0, 1)²/d²`: glTF `KHR_lights_punctual`'s inverse square
+    /// with its `range` window (zero from `range` on, `d` clamped as for `InverseSquare`).
+    Windowed {
+        /// Distance beyond which the light has no effect (> 0).
+        range: f32,
+    },
 }
 
 /// Smallest distance used by [`Attenuation::InverseSquare`], so `1/d²` stays finite.
@@ -95,11 +102,20 @@ impl Attenuation {
                 let d = d.max(MIN_DISTANCE);
                 1.0 / (d * d)
             }
+            Attenuation::Windowed { range } => {
+                let d = d.max(MIN_DISTANCE);
+                let r = d / range;
+                let w = (1.0 - (r * r) * (r * r)).clamp(0.0, 1.0);
+                w * w / (d * d)
+            }
         }
     }
 
     /// Rejects negative or non-finite coefficients, or all three zero.
     pub fn validate(&self) -> Result<(), String> {
+        if let Attenuation::Windowed { range } = *self {
+            crate::check::check_positive("attenuation.range", range)?;
+        }
         if let Attenuation::Polynomial { c1, c2, c3 } = *self {
             check_nonneg("attenuation.c1", c1)?;
             check_nonneg("attenuation.c2", c2)?;
@@ -212,6 +228,7 @@ struct PolynomialSpec {
     c2: f32,
     #[serde(default)]
     c3: f32,
+    range: Option<f32>,
 }
 
 struct AttenuationVisitor;
@@ -220,7 +237,7 @@ impl<'de> Visitor<'de> for AttenuationVisitor {
     type Value = Attenuation;
 
     fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-        f.write_str("\"none\", \"inverse-square\" or a table { c1, c2, c3 }")
+        f.write_str("\"none\", \"inverse-square\", a table { c1, c2, c3 } or { range }")
     }
 
     fn visit_str<E: de::Error>(self, s: &str) -> Result<Attenuation, E> {
@@ -233,10 +250,20 @@ impl<'de> Visitor<'de> for AttenuationVisitor {
 
     fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Attenuation, A::Error> {
         let p = PolynomialSpec::deserialize(de::value::MapAccessDeserializer::new(map))?;
-        let a = Attenuation::Polynomial {
-            c1: p.c1,
-            c2: p.c2,
-            c3: p.c3,
+        let a = match p.range {
+            Some(range) if p.c1 == 0.0 && p.c2 == 0.0 && p.c3 == 0.0 => {
+                Attenuation::Windowed { range }
+            }
+            Some(_) => {
+                return Err(de::Error::custom(
+                    "attenuation: range (glTF's windowed 1/d²) takes no c1, c2, c3",
+                ))
+            }
+            None => Attenuation::Polynomial {
+                c1: p.c1,
+                c2: p.c2,
+                c3: p.c3,
+            },
         };
         a.validate().map_err(de::Error::custom)?;
         Ok(a)
@@ -546,7 +573,9 @@ mod tests {
                     s.cone,
                     Some(Cone {
                         half_angle_deg: 18.0,
-                        soft_edge_deg: 0.0
+                        soft_edge_deg: 0.0,
+
+                        falloff: Default::default()
                     })
                 );
                 let f = s.flaps.unwrap();

@@ -36,9 +36,24 @@ pub struct SpotLight {
 pub struct Cone {
     /// Half-angle `δ` in degrees, in `(0, 90]`. Points with `γ > δ` get no light.
     pub half_angle_deg: f32,
-    /// Width in degrees of a smooth-step fade inside the edge, from `δ − soft` (full)
-    /// to `δ` (zero); `0` is a hard edge. In `[0, δ]`.
+    /// Width in degrees of a fade inside the edge, from `δ − soft` (full) to `δ` (zero);
+    /// `0` is a hard edge. In `[0, δ]`.
     pub soft_edge_deg: f32,
+    /// The fade's shape.
+    pub falloff: ConeFalloff,
+}
+
+/// How a [`Cone`]'s soft edge fades, with `t = (cos γ − cos δ)/(cos(δ − soft) − cos δ)`
+/// clamped to `[0, 1]`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ConeFalloff {
+    /// `3t² − 2t³` (smooth step).
+    #[default]
+    SmoothStep,
+    /// `t²`: glTF's `KHR_lights_punctual` spot, whose inner and outer cone angles are
+    /// `δ − soft` and `δ`.
+    Square,
 }
 
 /// Flaps: the light reaches only points whose coordinates lie within `[min, max]` on
@@ -144,6 +159,8 @@ impl Cone {
         Cone {
             half_angle_deg,
             soft_edge_deg: 0.0,
+
+            falloff: Default::default(),
         }
     }
 
@@ -167,7 +184,10 @@ impl Cone {
             return 1.0;
         }
         let t = ((cos_gamma - cos_outer) / width).clamp(0.0, 1.0);
-        t * t * (3.0 - 2.0 * t)
+        match self.falloff {
+            ConeFalloff::SmoothStep => t * t * (3.0 - 2.0 * t),
+            ConeFalloff::Square => t * t,
+        }
     }
 
     /// `δ ∈ (0, 90]`, `soft ∈ [0, δ]`.
@@ -255,6 +275,8 @@ impl<'de> Visitor<'de> for ConeVisitor {
         Ok(Cone {
             half_angle_deg: t.half_angle,
             soft_edge_deg: t.soft_edge,
+
+            falloff: Default::default(),
         })
     }
 }
@@ -343,6 +365,8 @@ mod tests {
         s.cone = Some(Cone {
             half_angle_deg: 18.0,
             soft_edge_deg: 4.0,
+
+            falloff: Default::default(),
         });
         let c = s.cone.unwrap();
         assert_eq!(c.factor(13.9f32.to_radians().cos()), 1.0);
@@ -431,6 +455,8 @@ mod tests {
         s.cone = Some(Cone {
             half_angle_deg: 20.0,
             soft_edge_deg: 25.0,
+
+            falloff: Default::default(),
         });
         assert!(s.validate().unwrap_err().starts_with("cone.soft-edge"));
         s.cone = None;

@@ -82,7 +82,9 @@ impl BatchPlan {
             Reflection::Lambert => (Lobe::None, 0.0, false),
             Reflection::Phong { n, normalized } => (Lobe::Phong, n, normalized),
             Reflection::BlinnPhong { n, normalized } => (Lobe::Blinn, n, normalized),
-            Reflection::Unlit | Reflection::CookTorrance(_) => return None,
+            Reflection::Unlit | Reflection::CookTorrance(_) | Reflection::MetallicRoughness(_) => {
+                return None
+            }
         };
         let lobe = if material.ks == Vec3::ZERO {
             Lobe::None
@@ -363,6 +365,14 @@ fn attenuation_factor<A: Isa, const G: usize>(isa: A, a: Attenuation, d: V<A::F,
         Attenuation::InverseSquare => {
             let d = d.max(splat(MIN_DISTANCE));
             one / (d * d)
+        }
+        Attenuation::Windowed { range } => {
+            let d = d.max(splat(MIN_DISTANCE));
+            let r = d / splat(range);
+            let w = one - (r * r) * (r * r);
+            let w = zero.simd_gt(w).select(zero, w);
+            let w = w.simd_gt(one).select(one, w);
+            w * w / (d * d)
         }
     }
 }
@@ -674,6 +684,7 @@ mod tests {
                 c2: 0.1,
                 c3: 0.02,
             },
+            Attenuation::Windowed { range: 3.0 },
         ];
         let mut checked = 0;
         for (mi, model) in models.iter().enumerate() {
@@ -792,7 +803,7 @@ mod tests {
                 }
             }
         }
-        assert_eq!(checked, 6 * 2 * 3 * 2 * 64 * 7);
+        assert_eq!(checked, 6 * 2 * 4 * 2 * 64 * 7);
     }
 
     #[test]

@@ -111,6 +111,8 @@ impl BuiltIn {
                         cone: Some(Cone {
                             half_angle_deg: 18.0,
                             soft_edge_deg: 0.0,
+
+                            falloff: Default::default(),
                         }),
                         flaps: None,
                     })],

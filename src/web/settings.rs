@@ -156,6 +156,8 @@ impl LightSettings {
                 cone: (l.cone > 0.0).then_some(Cone {
                     half_angle_deg: l.cone,
                     soft_edge_deg: l.soft_edge.min(l.cone),
+
+                    falloff: Default::default(),
                 }),
                 flaps: l.flaps.map(|f| {
                     let range = |i: usize| Some([c[i] + f[i][0] * r, c[i] + f[i][1] * r]);
