@@ -13,6 +13,7 @@ mod depth;
 mod draws;
 mod failures;
 mod figures;
+mod gltf;
 mod illumination;
 mod interpolation;
 mod obj;

@@ -16,7 +16,9 @@
 //! # Scene files
 //! [`Material`] deserialises from a flat TOML table:
 //! ```toml
-//! model = "cook-torrance"   # phong (default) | blinn-phong | lambert | cook-torrance | unlit
+//! model = "cook-torrance"   # phong (default) | blinn-phong | lambert | cook-torrance
+//!                           # | metallic-roughness (glTF's: kd = base colour, metallic = 0,
+//!                           #   roughness = 0.5, ks = 1 for glTF's own) | unlit
 //! ka = 0.1                  # defaults: ka 0.1, kd 0.7, ks 0.5 (number = grey, or [r, g, b])
 //! kd = [0.7, 0.3, 0.2]
 //! ks = 1.0
@@ -230,6 +232,7 @@ enum ModelName {
     BlinnPhong,
     Lambert,
     CookTorrance,
+    MetallicRoughness,
     Unlit,
 }
 
@@ -245,6 +248,7 @@ struct MaterialSpec {
     n: Option<f32>,
     normalized: Option<bool>,
     roughness: Option<f32>,
+    metallic: Option<f32>,
     distribution: Option<Distribution>,
     fresnel: Option<Fresnel>,
     fresnel_approx: Option<FresnelApprox>,
@@ -261,6 +265,7 @@ impl TryFrom<MaterialSpec> for Material {
             ModelName::BlinnPhong => "blinn-phong",
             ModelName::Lambert => "lambert",
             ModelName::CookTorrance => "cook-torrance",
+            ModelName::MetallicRoughness => "metallic-roughness",
             ModelName::Unlit => "unlit",
         };
         let unused = |present: bool, field: &str| -> Result<(), String> {
@@ -275,8 +280,16 @@ impl TryFrom<MaterialSpec> for Material {
             unused(s.n.is_some(), "n")?;
             unused(s.normalized.is_some(), "normalized")?;
         }
-        if model_name != ModelName::CookTorrance {
+        if model_name != ModelName::MetallicRoughness {
+            unused(s.metallic.is_some(), "metallic")?;
+        }
+        if !matches!(
+            model_name,
+            ModelName::CookTorrance | ModelName::MetallicRoughness
+        ) {
             unused(s.roughness.is_some(), "roughness")?;
+        }
+        if model_name != ModelName::CookTorrance {
             unused(s.distribution.is_some(), "distribution")?;
             unused(s.fresnel.is_some(), "fresnel")?;
             unused(s.fresnel_approx.is_some(), "fresnel-approx")?;
@@ -289,6 +302,10 @@ impl TryFrom<MaterialSpec> for Material {
             ModelName::BlinnPhong => Reflection::BlinnPhong { n, normalized },
             ModelName::Lambert => Reflection::Lambert,
             ModelName::Unlit => Reflection::Unlit,
+            ModelName::MetallicRoughness => Reflection::MetallicRoughness(MetallicRoughness {
+                metallic: s.metallic.unwrap_or(0.0),
+                roughness: s.roughness.unwrap_or(0.5),
+            }),
             ModelName::CookTorrance => {
                 let d = CookTorrance::default();
                 Reflection::CookTorrance(CookTorrance {
@@ -318,6 +335,23 @@ mod tests {
 
     fn parse(s: &str) -> Result<Material, String> {
         toml::from_str::<Material>(s).map_err(|e| e.to_string())
+    }
+
+    #[test]
+    fn toml_metallic_roughness() {
+        let m = parse("model = \"metallic-roughness\"\nmetallic = 1\nroughness = 0.3\nks = 1\n")
+            .unwrap();
+        assert_eq!(
+            m.model,
+            Reflection::MetallicRoughness(MetallicRoughness {
+                metallic: 1.0,
+                roughness: 0.3
+            })
+        );
+        let e = parse("metallic = 0.5\n").unwrap_err();
+        assert!(e.contains("metallic: not used by model = \"phong\""), "{e}");
+        let e = parse("model = \"metallic-roughness\"\nmetallic = 2\n").unwrap_err();
+        assert!(e.contains("metallic: must be in [0, 1], got 2"), "{e}");
     }
 
     #[test]

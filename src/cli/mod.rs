@@ -103,7 +103,9 @@ struct FiguresArgs {
 #[derive(Args, Debug)]
 struct RenderArgs {
     /// An `.obj` mesh (rendered in the common scene: camera fitted to its bounding sphere,
-    /// one white directional light) or a `.toml` scene file. Without it, the built-in showcase.
+    /// one white directional light), a `.gltf`/`.glb` scene (its first camera and its
+    /// KHR_lights_punctual lights where it has them, else the common ones) or a `.toml` scene
+    /// file. Without it, the built-in showcase.
     input: Option<PathBuf>,
     /// Output file: .png (8-bit sRGB, after --exposure and --tonemap), or .exr (OpenEXR,
     /// 32-bit float) or .hdr (Radiance RGBE) with the renderer's linear values, unclamped and

@@ -179,7 +179,16 @@ pub fn parse_with(text: &str, path: &Path, defaults: &obj::ObjOptions) -> Result
                         format!("{what}.crease: must be in 0..=180 degrees, got {c}"),
                     ));
                 }
-                let parts = obj::load_obj_file_with(&obj::resolve(&base, mesh), &opts)?;
+                let file = obj::resolve(&base, mesh);
+                let gltf = file.extension().and_then(|e| e.to_str()).is_some_and(|e| {
+                    e.eq_ignore_ascii_case("gltf") || e.eq_ignore_ascii_case("glb")
+                });
+                // A glTF's meshes and materials; the scene file's camera and lights rule.
+                let parts = if gltf {
+                    super::gltf::load_gltf_file(&file)?.objects
+                } else {
+                    obj::load_obj_file_with(&file, &opts)?
+                };
                 for part in &parts {
                     let m = &part.mesh;
                     memory.add(m.positions.len() as u64, m.triangle_count() as u64, true);
@@ -393,7 +402,8 @@ fn name_parts(
         if let Some(m) = material {
             part.material = m.clone();
         }
-        part.transform = transform;
+        // After the part's own transform (a glTF node's; identity for OBJ parts).
+        part.transform = transform * part.transform;
         part.shading = o.shading;
     }
 }

@@ -4,6 +4,7 @@
 pub mod camera;
 pub mod file;
 mod frequency;
+pub mod gltf;
 pub mod mesh;
 pub mod obj;
 mod obj_indices;
@@ -162,12 +163,44 @@ impl Scene {
                 Scene::around(obj::load_obj_file_with(path, opts)?)
             }
             Some(e) if e.eq_ignore_ascii_case("toml") => file::load_with(path, opts),
+            Some(e) if e.eq_ignore_ascii_case("gltf") || e.eq_ignore_ascii_case("glb") => {
+                Scene::from_gltf(gltf::load_gltf_file(path)?)
+            }
             _ => Err(Error::Parse {
                 path: path.to_path_buf(),
                 line: None,
-                message: "expected an .obj mesh or a .toml scene file".into(),
+                message: "expected an .obj or .gltf/.glb mesh or a .toml scene file".into(),
             }),
         }
+    }
+
+    /// A glTF scene: its camera, or the common scene's fitted one; its `KHR_lights_punctual`
+    /// lights with no ambient (glTF has none), or, without lights, the common light at
+    /// intensity π (so a white dielectric facing it, whose diffuse BRDF is `c/π`, shows about
+    /// `c`, as an OBJ's `kd` does) with the common ambient. Back faces are culled unless a
+    /// material is double-sided.
+    pub fn from_gltf(g: gltf::GltfScene) -> Result<Scene> {
+        let two_sided = g.objects.iter().any(|o| o.material.two_sided);
+        let mut scene = Scene::around(g.objects)?;
+        if let Some(c) = g.camera {
+            scene.camera = c;
+        }
+        if g.lights.is_empty() {
+            for l in &mut scene.lighting.lights {
+                if let Light::Directional(d) = l {
+                    d.intensity *= std::f32::consts::PI;
+                }
+            }
+        } else {
+            scene.lighting = Lighting {
+                ambient: Vec3::ZERO,
+                lights: g.lights,
+            };
+        }
+        if two_sided {
+            scene.cull = CullMode::None;
+        }
+        Ok(scene)
     }
 
     /// The built-in showcase: a red plastic sphere, a grey cube and a floor under a point and
