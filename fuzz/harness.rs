@@ -48,6 +48,32 @@ pub fn obj(data: &[u8]) {
     }
 }
 
+/// glTF or GLB bytes → scene → a 32×32 render at every shading frequency. Every file the
+/// glTF names by URI is missing (data URIs and the GLB chunk are the buffers). Any outcome but
+/// a panic, a hang or a wrong-sized image is fine.
+pub fn gltf(data: &[u8]) {
+    let loaded = illume::internals::scene::gltf::load_gltf_bytes(
+        Path::new("fuzz.gltf"),
+        data,
+        &|_: &Path| Err("no files beside a fuzz input".to_string()),
+    );
+    let Ok(g) = loaded else { return };
+    let Ok(scene) = Scene::from_gltf(g) else {
+        return;
+    };
+    for f in Frequency::ALL {
+        let opts = RenderOptions {
+            width: 32,
+            height: 32,
+            shading: Some(f),
+            ..Default::default()
+        };
+        if let Ok(img) = illume::render(&scene, &opts) {
+            assert_eq!(img.pixels.len(), 32 * 32);
+        }
+    }
+}
+
 /// Clip-space positions straight through; each fragment is 1 (`count`, for additive coverage
 /// counts) or its interpolated clip-space xyz.
 pub struct Probe<'a> {

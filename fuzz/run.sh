@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs each fuzz target for a bounded time and prints corpus size, executions and crashes.
 #
-#   fuzz/run.sh [SECONDS_PER_TARGET] [TARGET...]     (default 60 s; obj scene triangles)
+#   fuzz/run.sh [SECONDS_PER_TARGET] [TARGET...]     (default 60 s; obj scene triangles gltf)
 #
 # The working corpus lives in fuzz/corpus/<target> (not committed), seeded from the committed
 # fuzz/seeds/<target>; crash inputs land in fuzz/artifacts/<target>. Builds go to
@@ -12,7 +12,7 @@ cd "$(dirname "$0")"
 secs=${1:-60}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -eq 0 ] && targets=(obj scene triangles)
+[ ${#targets[@]} -eq 0 ] && targets=(obj scene triangles gltf)
 tdir=${CARGO_TARGET_DIR:-$(cd .. && pwd)/target/fuzz-build}/fuzz
 cargo +nightly fuzz build --target-dir "$tdir" >/dev/null
 printf '%-10s %6s %12s %8s %8s %s\n' target secs executions corpus crashes 'exec/s'

@@ -141,7 +141,49 @@ fn missing_and_malformed_inputs() {
     );
 
     let o = illume(&["render", "Cargo.lock", "-o", out.to_str().unwrap()]);
-    assert_clean_failure(&o, "expected an .obj mesh or a .toml scene file", &out);
+    assert_clean_failure(
+        &o,
+        "expected an .obj or .gltf/.glb mesh or a .toml scene file",
+        &out,
+    );
+
+    // glTF: a GLB cut short, and one whose buffer names a file outside its folder.
+    let glb = std::fs::read("fuzz/seeds/gltf/quad-lights.glb").unwrap();
+    let cut = t.file("cut.glb");
+    std::fs::write(&cut, &glb[..glb.len() / 2]).unwrap();
+    let o = illume(&["render", cut.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert_clean_failure(&o, "cut.glb: not valid glTF", &out);
+    let outside = t.file("outside.gltf");
+    let text = std::fs::read_to_string("fuzz/seeds/gltf/strip.gltf").unwrap();
+    let start = text.find("\"uri\":\"").unwrap() + 7;
+    let end = start + text[start..].find('"').unwrap();
+    std::fs::write(
+        &outside,
+        format!("{}../../etc/x.bin{}", &text[..start], &text[end..]),
+    )
+    .unwrap();
+    let o = illume(&[
+        "render",
+        outside.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_clean_failure(&o, "points outside the glTF's folder", &out);
+    // And a good one renders.
+    let good = t.file("good.png");
+    let o = illume(&[
+        "render",
+        "fuzz/seeds/gltf/quad-lights.glb",
+        "-o",
+        good.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(good.exists());
 }
 
 #[test]

@@ -127,6 +127,10 @@ fn fuzz_seeds_and_crash_inputs_replay_cleanly() {
             }
             n += 1;
         }
+        for p in files(&format!("{root}/fuzz/{kind}/gltf")) {
+            harness::gltf(&std::fs::read(&p).unwrap());
+            n += 1;
+        }
         for p in files(&format!("{root}/fuzz/{kind}/triangles")) {
             // Counting coverage whatever the input's flags (crash-0e9611a4…: a triangle whose
             // clipped polygon folded over itself covered a pixel twice).
