@@ -349,3 +349,41 @@ fn bad_gltf_files_are_clear_errors() {
         );
     }
 }
+
+/// Every shipped `.glb` (models/to-gltf.sh) loads and renders, most of its frame covered by
+/// the fitted camera, lit (not black) and not saturated.
+#[test]
+fn the_shipped_glb_models_render() {
+    let mut n = 0;
+    for dir in std::fs::read_dir("models").unwrap() {
+        for f in std::fs::read_dir(dir.unwrap().path()).into_iter().flatten() {
+            let p = f.unwrap().path();
+            if p.extension().is_none_or(|e| e != "glb") {
+                continue;
+            }
+            let (img, cov) = render(&p, 96);
+            let covered: Vec<Vec3> = img
+                .pixels
+                .iter()
+                .zip(&cov)
+                .filter(|(_, &c)| c)
+                .map(|(p, _)| *p)
+                .collect();
+            assert!(
+                covered.len() > 96 * 96 / 10,
+                "{}: {} pixels",
+                p.display(),
+                covered.len()
+            );
+            let lit = covered.iter().filter(|p| p.max_element() > 0.05).count();
+            let white = covered.iter().filter(|p| p.min_element() >= 1.0).count();
+            assert!(
+                lit > covered.len() / 2 && white < covered.len() / 100,
+                "{}: {lit} lit, {white} white",
+                p.display()
+            );
+            n += 1;
+        }
+    }
+    assert_eq!(n, 3, "spot, teapot, suzanne");
+}

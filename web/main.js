@@ -190,7 +190,8 @@ async function selectModel(value) {
       const m = userModels.get(value);
       r.clear_mtl();
       for (const [n, b] of m.mtls) r.add_mtl(n, b);
-      r.load_obj(m.name, m.bytes);
+      if (isGltf(m.name)) r.load_gltf(m.name, m.bytes);
+      else r.load_obj(m.name, m.bytes);
     } else {
       r.load_builtin(value);
     }
@@ -206,24 +207,31 @@ async function selectModel(value) {
   schedule();
 }
 
+function isGltf(name) {
+  return /\.(gltf|glb)$/i.test(name);
+}
+
 async function loadFiles(fileList) {
   const files = [...fileList];
-  const objs = files.filter((f) => /\.obj$/i.test(f.name));
-  if (objs.length === 0) {
-    showMessage(`No .obj file among ${files.map((f) => f.name).join(', ') || 'the dropped items'}`);
+  // A glTF first (its buffers and images beside it), else an OBJ (its MTL and images).
+  const models = files.filter((f) => isGltf(f.name));
+  if (models.length === 0) models.push(...files.filter((f) => /\.obj$/i.test(f.name)));
+  if (models.length === 0) {
+    showMessage(`No .obj, .gltf or .glb file among ${files.map((f) => f.name).join(', ') || 'the dropped items'}`);
     return;
   }
+  const f = models[0];
   const mtls = [];
-  // Material libraries and the texture images they name.
-  for (const f of files.filter((f) => /\.(mtl|png|jpe?g)$/i.test(f.name))) {
-    mtls.push([f.name, new Uint8Array(await f.arrayBuffer())]);
+  // The other files: material libraries, buffers and the texture images they name.
+  for (const g of files.filter((g) => g !== f && /\.(mtl|png|jpe?g|bin)$/i.test(g.name))) {
+    mtls.push([g.name, new Uint8Array(await g.arrayBuffer())]);
   }
-  const f = objs[0];
   const bytes = new Uint8Array(await f.arrayBuffer());
   r.clear_mtl();
   for (const [n, b] of mtls) r.add_mtl(n, b);
   try {
-    r.load_obj(f.name, bytes);
+    if (isGltf(f.name)) r.load_gltf(f.name, bytes);
+    else r.load_obj(f.name, bytes);
   } catch (e) {
     showMessage(`Cannot load ${f.name}: ${e.message ?? e}`);
     return;

@@ -82,6 +82,26 @@ impl WebRenderer {
         self.mtl_files.clear();
     }
 
+    /// Loads a user's glTF (`.gltf` or `.glb`) from its bytes, with the files it names
+    /// (buffers, images) given by [`WebRenderer::add_mtl`]; `name` is used in messages. Its
+    /// meshes and materials are drawn under the page's camera and lights. On error (one line
+    /// naming the file) the current model stays.
+    pub fn load_gltf(&mut self, name: &str, bytes: &[u8]) -> Result<(), JsError> {
+        let side = |p: &Path| {
+            let file = p.file_name().map(|f| f.to_string_lossy().into_owned());
+            self.mtl_files
+                .iter()
+                .find(|(n, _)| Some(n) == file.as_ref() || Path::new(n) == p)
+                .map(|(_, b)| b.clone())
+                .ok_or_else(|| "not given (drop it together with the glTF)".to_string())
+        };
+        let g =
+            crate::scene::gltf::load_gltf_bytes(Path::new(name), bytes, &side).map_err(js_err)?;
+        self.set_objects(name, g.objects, true)?;
+        self.warning = String::new();
+        Ok(())
+    }
+
     /// Loads a user's OBJ from its bytes; `name` is used in messages. On error (a message
     /// naming the file and, where known, the line) the current model stays. A material
     /// library that was not given with [`WebRenderer::add_mtl`] is left out (the default

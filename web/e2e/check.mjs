@@ -207,6 +207,23 @@ try {
   const textured = await snapshot();
   check('dropped with its image, the OBJ renders textured', (await message()) === '' && changed(bare, textured) > 0.2,
     `${(100 * changed(bare, textured)).toFixed(1)} % of pixels changed`);
+  // 5c. Issue 40: a dropped .glb renders; a truncated one shows its error and the model stays.
+  const glb = [...readFileSync('fuzz/seeds/gltf/quad-lights.glb')];
+  const dropGlb = (bytes, name) => andRender(() => page.evaluate(([b, n]) => {
+    const dt = new DataTransfer();
+    dt.items.add(new File([new Uint8Array(b)], n, { type: 'model/gltf-binary' }));
+    window.dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true, cancelable: true }));
+  }, [bytes, name]));
+  await dropGlb(glb, 'quad.glb');
+  const glbShot = await snapshot();
+  check('a dropped .glb loads and renders', (await page.evaluate(() => window.__illume.model)) === 'user:quad.glb'
+    && (await page.evaluate(() => window.__illume.renderer.triangle_count())) === 2
+    && (await message()) === '' && changed(textured, glbShot) > 0.05);
+  await dropGlb(glb.slice(0, 100), 'cut.glb');
+  const cutMsg = await message();
+  check('a truncated .glb shows its error', cutMsg.includes('cut.glb: not valid glTF'), cutMsg);
+  check('the model stays after the truncated .glb', (await page.evaluate(() => window.__illume.model)) === 'user:quad.glb');
+  await page.click('#message-close');
   await andRender(() => page.selectOption('#model', 'teapot'));
   matches('back to the teapot: native pixels again', await compare('teapot-phong.png'));
 
