@@ -219,7 +219,12 @@ try {
   check('a dropped .glb loads and renders', (await page.evaluate(() => window.__illume.model)) === 'user:quad.glb'
     && (await page.evaluate(() => window.__illume.renderer.triangle_count())) === 2
     && (await message()) === '' && changed(textured, glbShot) > 0.05);
-  await dropGlb(glb.slice(0, 100), 'cut.glb');
+  await page.evaluate(([b, n]) => {
+    const dt = new DataTransfer();
+    dt.items.add(new File([new Uint8Array(b)], n, { type: 'model/gltf-binary' }));
+    window.dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true, cancelable: true }));
+  }, [glb.slice(0, 100), 'cut.glb']);
+  await page.waitForFunction(() => window.__illume.message !== '', null, { timeout: 10000 });
   const cutMsg = await message();
   check('a truncated .glb shows its error', cutMsg.includes('cut.glb: not valid glTF'), cutMsg);
   check('the model stays after the truncated .glb', (await page.evaluate(() => window.__illume.model)) === 'user:quad.glb');
