@@ -338,6 +338,21 @@ fn bad_gltf_files_are_clear_errors() {
             good.replacen(r#"{"asset""#, r#"{"extensionsRequired":["KHR_draco_mesh_compression"],"extensionsUsed":["KHR_draco_mesh_compression"],"asset""#, 1),
             "\"KHR_draco_mesh_compression\": Unsupported extension",
         ),
+        (
+            "a required extension the crate knows but illume does not draw",
+            good.replacen(
+                r#"{"asset""#,
+                r#"{"extensionsRequired":["KHR_materials_emissive_strength"],"extensionsUsed":["KHR_materials_emissive_strength"],"asset""#,
+                1,
+            ),
+            "requires the extension KHR_materials_emissive_strength, which illume does not support",
+        ),
+        (
+            // fuzz/gltf: gltf-json's validation indexed the accessor list unchecked (a panic).
+            "POSITION naming a missing accessor",
+            good.replace(r#""POSITION":0"#, r#""POSITION":9"#),
+            "mesh 0 primitive 0: attribute Valid(Positions) names accessor 9, and the file has 3",
+        ),
         ("not JSON", "{\"asset\":".into(), "not valid glTF"),
     ];
     for (what, text, needle) in cases {

@@ -27,12 +27,9 @@ use crate::light::{
 };
 use crate::texture::{Encoding, MapOptions, Texture, TextureMap, Textures, Wrap};
 
-/// Extensions a file may require that this loader implements.
-const SUPPORTED_REQUIRED: [&str; 3] = [
-    "KHR_lights_punctual",
-    "KHR_materials_unlit",
-    "KHR_materials_emissive_strength",
-];
+/// Extensions a file may require that this loader implements (emission is not drawn yet, so
+/// `KHR_materials_emissive_strength` is not among them).
+const SUPPORTED_REQUIRED: [&str; 2] = ["KHR_lights_punctual", "KHR_materials_unlit"];
 
 /// Deepest node hierarchy followed (a chain deeper than this is refused, not recursed).
 const MAX_DEPTH: usize = 1024;
@@ -69,7 +66,9 @@ pub fn load_gltf_bytes(
         line: None,
         message,
     };
-    let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| fail(format!("not valid glTF: {e}")))?;
+    let gltf = gltf::Gltf::from_slice_without_validation(bytes)
+        .map_err(|e| fail(format!("not valid glTF: {e}")))?;
+    validate(gltf.document.as_json()).map_err(&fail)?;
     for ext in gltf.document.extensions_required() {
         if !SUPPORTED_REQUIRED.contains(&ext) {
             return Err(fail(format!(
@@ -103,6 +102,42 @@ pub fn load_gltf_bytes(
         return Err(fail("its scene has no triangles".into()));
     }
     Ok(loader.out)
+}
+
+/// The crate's validation (`Gltf::from_slice` runs the same), after the one check it relies on
+/// without making: found by fuzz/gltf, gltf-json 1.4.1's primitive hook indexes
+/// `root.accessors[POSITION]` unchecked, so a POSITION naming a missing accessor panicked.
+fn validate(root: &gltf::json::Root) -> std::result::Result<(), String> {
+    use gltf::json::validation::Validate;
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (p, prim) in mesh.primitives.iter().enumerate() {
+            for (semantic, index) in &prim.attributes {
+                if index.value() >= root.accessors.len() {
+                    return Err(format!(
+                        "mesh {m} primitive {p}: attribute {semantic:?} names accessor {}, and \
+                         the file has {}",
+                        index.value(),
+                        root.accessors.len()
+                    ));
+                }
+            }
+        }
+    }
+    let mut errors = Vec::new();
+    root.validate(root, gltf::json::Path::new, &mut |path, e| {
+        errors.push(format!("{}: {e}", path()))
+    });
+    match errors.first() {
+        None => Ok(()),
+        Some(e) => Err(format!(
+            "not valid glTF: {e}{}",
+            if errors.len() > 1 {
+                format!(" (and {} more)", errors.len() - 1)
+            } else {
+                String::new()
+            }
+        )),
+    }
 }
 
 /// The bytes of every buffer: the GLB's binary chunk, a data URI, or a file in the folder.
