@@ -401,4 +401,7 @@ fn the_shipped_glb_models_render() {
         }
     }
     assert_eq!(n, 3, "spot, teapot, suzanne");
+    // The README's picture: the three in one scene file with glTF-material spheres.
+    let s = Scene::load(std::path::Path::new("models/gltf.toml")).unwrap();
+    assert_eq!(s.objects.len(), 7);
 }
