@@ -626,3 +626,42 @@ fn map_d_reads_grey_or_alpha() {
         "{e}"
     );
 }
+
+/// glTF's metallic-roughness map scales metallic (blue) and roughness (green) per fragment: a
+/// one-texel map (0, 128, 255) over factors 1 and 1 renders exactly as the factors
+/// metallic 1, roughness 128/255 (both objects textured, through the same shader).
+#[test]
+fn a_metallic_roughness_map_scales_the_factors() {
+    use illume::brdf::{MetallicRoughness, Reflection};
+    let light = illume::Light::Point(illume::light::PointLight::new(
+        Vec3::new(0.3, 1.5, 0.4),
+        Vec3::splat(3.0),
+    ));
+    let cam = Camera::perspective(Vec3::new(0.0, 2.0, 2.5), Vec3::ZERO, 50.0, 0.1, 20.0);
+    let white = TextureMap::new(Texture::from_rgba8(1, 1, &[255; 4], Encoding::Srgb).unwrap());
+    let plane = |metallic: f32, roughness: f32, map: Option<[u8; 4]>| {
+        let m = Material {
+            ka: Vec3::ZERO,
+            kd: Vec3::new(0.9, 0.6, 0.5),
+            ks: Vec3::ONE,
+            model: Reflection::MetallicRoughness(MetallicRoughness {
+                metallic,
+                roughness,
+            }),
+            two_sided: false,
+        };
+        let mut o = Object::new("plane", primitives::plane(4), m);
+        o.textures.kd = Some(white.clone());
+        o.textures.metallic_roughness = map.map(|c| {
+            TextureMap::new(Texture::from_rgba8(1, 1, &c, Encoding::Linear).unwrap())
+        });
+        let mut s = scene_of(vec![o], cam);
+        s.lighting.lights = vec![light.clone()];
+        render(&s, 64, 48, Frequency::Fragment).0
+    };
+    let mapped = plane(1.0, 1.0, Some([0, 128, 255, 255]));
+    let factors = plane(1.0, 128.0 / 255.0, None);
+    assert_eq!(mapped.pixels, factors.pixels);
+    let rough = plane(1.0, 1.0, None);
+    assert_ne!(mapped.pixels, rough.pixels);
+}

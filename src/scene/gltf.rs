@@ -422,6 +422,12 @@ impl<R: Fn(&Path) -> std::result::Result<Vec<u8>, String>> Loader<'_, R> {
         if let Some(info) = pbr.base_color_texture().filter(|i| i.tex_coord() == 0) {
             textures.kd = Some(self.map(&info.texture(), Encoding::Srgb)?);
         }
+        if let Some(info) = pbr
+            .metallic_roughness_texture()
+            .filter(|i| i.tex_coord() == 0)
+        {
+            textures.metallic_roughness = Some(self.map(&info.texture(), Encoding::Linear)?);
+        }
         if let Some(info) = m.normal_texture().filter(|i| i.tex_coord() == 0) {
             textures.normal = Some(self.map(&info.texture(), Encoding::Linear)?);
         }

@@ -12,13 +12,16 @@
 //! A cut-out map (`map_d`) discards fragments below its cutoff before the depth test, at
 //! every frequency, so what lies behind shows through.
 //!
+//! A metallic-roughness map (glTF) scales the model's metallic and roughness per fragment
+//! only, as a normal map does.
+//!
 //! A normal map perturbs the normal per fragment only: the per-vertex and per-face
 //! frequencies evaluate the equation where there is no pixel, so they ignore it.
 
 use glam::{Vec2, Vec3, Vec4};
 
 use super::SurfaceInputs;
-use crate::brdf::Material;
+use crate::brdf::{Material, Reflection};
 use crate::illumination::{shade, shade_terms, Terms};
 use crate::pipeline::shader::{Lanes, Shader, LANES};
 use crate::simd::Isa;
@@ -139,11 +142,19 @@ impl Shader for TexturedFragmentShader<'_> {
         let [fa, fd, fs] = maps.factors(*uv, &d);
         let n = maps.perturbed_normal(*n, *t, *uv, &d);
         let m = s.material;
+        let mut model = m.model;
+        if let (Some(map), Reflection::MetallicRoughness(mr)) =
+            (&maps.metallic_roughness, &mut model)
+        {
+            let t = map.sample(*uv, &d);
+            mr.metallic *= t.z;
+            mr.roughness *= t.y;
+        }
         let material = Material {
             ka: m.ka * fa,
             kd: m.kd * fd,
             ks: m.ks * fs,
-            model: m.model,
+            model,
             two_sided: m.two_sided,
         };
         shade(&material, s.lighting, *p, n, s.camera.view_dir(*p))

@@ -177,6 +177,10 @@ pub struct Textures {
     pub alpha: Option<TextureMap>,
     /// The alpha test's threshold: 0.5 by default (glTF's `alphaCutoff` default; MTL has none).
     pub cutoff: f32,
+    /// glTF's `metallicRoughnessTexture` (linear): blue scales metallic, green roughness, of a
+    /// [`Reflection::MetallicRoughness`](crate::brdf::Reflection::MetallicRoughness) material,
+    /// per fragment.
+    pub metallic_roughness: Option<TextureMap>,
 }
 
 impl Default for Textures {
@@ -189,6 +193,7 @@ impl Default for Textures {
             normal: None,
             alpha: None,
             cutoff: 0.5,
+            metallic_roughness: None,
         }
     }
 }
@@ -204,6 +209,7 @@ impl Textures {
             && self.ka.is_none()
             && self.normal.is_none()
             && self.alpha.is_none()
+            && self.metallic_roughness.is_none()
     }
 
     /// Whether the fragment at `uv` (derivatives `d`) survives the alpha test: the cut-out
