@@ -72,7 +72,7 @@ pub use light::{Light, Lighting};
 pub use metrics::{compare, ErrorStats};
 pub use output::{Exposure, Image, ToneMap};
 pub use pipeline::{CullMode, DrawStats, Framebuffer, RasterState, Shader, Varyings};
-pub use render::{render, render_frame, FrameStats, RenderOptions, Renderer};
+pub use render::{render, render_frame, FrameStats, RenderOptions, Renderer, MAX_SSAA};
 pub use scene::{primitives, Camera, Frequency, Mesh, Object, Projection, Scene};
 
 /// The rasterizer on its own: draw indexed triangles with your own [`Shader`] into a

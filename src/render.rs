@@ -37,7 +37,15 @@ pub struct RenderOptions {
     /// framebuffer ([`RasterState::keep_depth`]), and [`Framebuffer::depth_at`] reads NaN
     /// where it drew; [`Renderer::coverage`] is unaffected.
     pub keep_depth: bool,
+    /// Supersampling: `N × N` samples per pixel (1 to [`MAX_SSAA`], default 1), each shaded at
+    /// its own position in a framebuffer `N` times the image's size, then averaged in linear
+    /// light (a box filter) by [`Renderer::image`]. For shading that aliases by itself (a
+    /// narrow highlight on a mesh finer than the pixels), and for edges.
+    pub ssaa: u32,
 }
+
+/// Largest supersampling factor per axis (64 samples per pixel).
+pub const MAX_SSAA: u32 = 8;
 
 impl Default for RenderOptions {
     fn default() -> Self {
@@ -48,6 +56,7 @@ impl Default for RenderOptions {
             reflection: None,
             max_error: crate::shading::DEFAULT_BUDGET,
             keep_depth: true,
+            ssaa: 1,
         }
     }
 }
@@ -100,14 +109,27 @@ pub struct Renderer<'s> {
     view_proj: Mat4,
     max_error: f32,
     keep_depth: bool,
+    /// Samples per pixel per axis.
+    ssaa: u32,
 }
 
 impl<'s> Renderer<'s> {
     /// Validates the scene, refuses bad sizes before allocating, transforms meshes to world space.
     pub fn new(scene: &'s Scene, opts: &RenderOptions) -> Result<Self> {
         crate::pipeline::check_size(opts.width, opts.height)?;
+        let n = opts.ssaa;
+        if !(1..=MAX_SSAA).contains(&n) {
+            return Err(crate::Error::InvalidSize {
+                width: opts.width,
+                height: opts.height,
+                reason: format!("supersampling must be 1 to {MAX_SSAA} per axis, got {n}"),
+            });
+        }
+        // The supersampled framebuffer's size, refused before anything is allocated (no
+        // overflow: both sides are at most MAX_DIMENSION × MAX_SSAA).
+        crate::pipeline::check_size(opts.width * n, opts.height * n)?;
         scene.validate()?;
-        let fb = Framebuffer::new(opts.width, opts.height)?;
+        let fb = Framebuffer::new(opts.width * n, opts.height * n)?;
         let aspect = opts.width as f32 / opts.height as f32;
         let view_proj = scene.camera.projection(aspect) * scene.camera.view();
         let objects = scene
@@ -148,6 +170,7 @@ impl<'s> Renderer<'s> {
             view_proj,
             max_error: opts.max_error,
             keep_depth: opts.keep_depth,
+            ssaa: n,
         })
     }
 
@@ -252,24 +275,55 @@ impl<'s> Renderer<'s> {
 
     /// The framebuffer as a linear image.
     pub fn image(&self) -> Image {
+        let rows = self.fb.to_rows();
+        let n = self.ssaa as usize;
+        if n == 1 {
+            return Image {
+                width: self.fb.width(),
+                height: self.fb.height(),
+                pixels: rows,
+            };
+        }
+        // The box filter: each pixel the mean of its N × N samples, summed row by row in a
+        // fixed order (the same bits for any thread count).
+        let (fw, w, h) = (
+            self.fb.width() as usize,
+            self.fb.width() / n as u32,
+            self.fb.height() / n as u32,
+        );
+        let inv = 1.0 / (n * n) as f32;
+        let pixels = (0..h as usize)
+            .flat_map(|y| (0..w as usize).map(move |x| (x, y)))
+            .map(|(x, y)| {
+                let mut sum = glam::Vec3::ZERO;
+                for sy in 0..n {
+                    let row = &rows[(y * n + sy) * fw + x * n..][..n];
+                    for p in row {
+                        sum += *p;
+                    }
+                }
+                sum * inv
+            })
+            .collect();
         Image {
-            width: self.fb.width(),
-            height: self.fb.height(),
-            pixels: self.fb.to_rows(),
+            width: w,
+            height: h,
+            pixels,
         }
     }
 
-    /// Which pixels some triangle covered in the last frame (a fragment was written there),
-    /// row-major.
+    /// Which pixels some triangle covered in the last frame (a fragment was written at one of
+    /// their samples), row-major.
     pub fn coverage(&self) -> Vec<bool> {
-        let fb = &self.fb;
-        (0..fb.height())
-            .flat_map(|y| (0..fb.width()).map(move |x| (x, y)))
-            .map(|(x, y)| fb.written(x, y))
+        let (fb, n) = (&self.fb, self.ssaa);
+        let (w, h) = (fb.width() / n, fb.height() / n);
+        (0..h)
+            .flat_map(|y| (0..w).map(move |x| (x, y)))
+            .map(|(x, y)| (0..n * n).any(|k| fb.written(x * n + k % n, y * n + k / n)))
             .collect()
     }
 
-    /// The framebuffer.
+    /// The framebuffer (`N` times the image's size under [`RenderOptions::ssaa`]).
     pub fn framebuffer(&self) -> &Framebuffer {
         &self.fb
     }

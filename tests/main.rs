@@ -7,6 +7,8 @@
 
 mod common;
 
+mod antialias;
+
 mod cli;
 mod coverage;
 mod depth;

@@ -652,9 +652,8 @@ fn a_metallic_roughness_map_scales_the_factors() {
         };
         let mut o = Object::new("plane", primitives::plane(4), m);
         o.textures.kd = Some(white.clone());
-        o.textures.metallic_roughness = map.map(|c| {
-            TextureMap::new(Texture::from_rgba8(1, 1, &c, Encoding::Linear).unwrap())
-        });
+        o.textures.metallic_roughness =
+            map.map(|c| TextureMap::new(Texture::from_rgba8(1, 1, &c, Encoding::Linear).unwrap()));
         let mut s = scene_of(vec![o], cam);
         s.lighting.lights = vec![light.clone()];
         render(&s, 64, 48, Frequency::Fragment).0

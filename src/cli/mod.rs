@@ -127,6 +127,10 @@ struct RenderArgs {
     /// Image size as WIDTHxHEIGHT (default: the scene's size, else 800x600).
     #[arg(long, value_parser = parse_size)]
     size: Option<(u32, u32)>,
+    /// Supersampling: N×N samples per pixel (1 to 8), each shaded, averaged in linear light
+    /// (box filter). Costs about N² times the shading and memory.
+    #[arg(long, default_value_t = 1)]
+    ssaa: u32,
     /// Shading frequency for every object: flat or face (per face), gouraud or vertex (per
     /// vertex), phong or fragment (per fragment), auto (per vertex or per fragment, triangle
     /// by triangle, within --max-error). Default: as the scene says (phong for OBJ files).
@@ -367,6 +371,7 @@ fn render_in_pool(a: &RenderArgs) -> Result<(), String> {
         max_error: a.max_error / 255.0,
         // Only the colour is written out.
         keep_depth: false,
+        ssaa: a.ssaa,
     };
     let mut r = Renderer::new(&scene, &opts).map_err(|e| e.to_string())?;
     let warmup = if a.frames > 1 || a.stats { 2 } else { 0 };
@@ -376,7 +381,7 @@ fn render_in_pool(a: &RenderArgs) -> Result<(), String> {
     let bytes = match float {
         Some(format) => r.image().encode_float(format, &a.output),
         None => {
-            let rgb = if exposure.is_identity() {
+            let rgb = if exposure.is_identity() && a.ssaa == 1 {
                 r.framebuffer().to_rgb8(a.linear)
             } else {
                 r.image().exposed(&exposure).to_rgb8(a.linear)
