@@ -278,6 +278,13 @@ fn hierarchy_strips_fans_and_glb() {
     std::fs::write(t.file("h.glb"), &glb).unwrap();
     let (packed, _) = render(&t.file("h.glb"), size);
     assert_eq!(packed.pixels, img.pixels, "GLB");
+    // The buffer as a file beside the .gltf (percent-encoded name with a space): the same.
+    std::fs::create_dir_all(t.file("sub dir")).unwrap();
+    std::fs::write(t.file("sub dir/q.bin"), quad_buffer()).unwrap();
+    let external = json.replace(&data_uri(&quad_buffer()), r#","uri":"sub%20dir/q.bin""#);
+    std::fs::write(t.file("x.gltf"), external).unwrap();
+    let (beside, _) = render(&t.file("x.gltf"), size);
+    assert_eq!(beside.pixels, img.pixels, "external .bin");
     // In a scene file, `mesh = "h.glb"`: the glTF node's transform, then the object's.
     let toml = "[[object]]\nmesh = \"h.glb\"\ntranslate = [0.5, 0, 0]\n";
     std::fs::write(t.file("s.toml"), toml).unwrap();
@@ -290,6 +297,15 @@ fn hierarchy_strips_fans_and_glb() {
         "{}",
         s.objects[0].transform
     );
+    // fuzz/gltf: a header length below the header's own 12 bytes (an overflow in gltf 1.4.1).
+    let mut short = glb.clone();
+    short[8..12].copy_from_slice(&4u32.to_le_bytes());
+    std::fs::write(t.file("short.glb"), &short).unwrap();
+    let e = Scene::load(&t.file("short.glb")).unwrap_err().to_string();
+    assert!(e.contains("GLB header gives a length of 4 bytes"), "{e}");
+    std::fs::write(t.file("tiny.glb"), b"glTF\x02\0\0").unwrap();
+    let e = Scene::load(&t.file("tiny.glb")).unwrap_err().to_string();
+    assert!(e.contains("shorter than its 12-byte header"), "{e}");
     // Truncated, it is a clear error.
     std::fs::write(t.file("cut.glb"), &glb[..glb.len() - 20]).unwrap();
     let e = Scene::load(&t.file("cut.glb")).unwrap_err().to_string();

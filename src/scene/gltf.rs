@@ -66,6 +66,7 @@ pub fn load_gltf_bytes(
         line: None,
         message,
     };
+    check_glb_header(bytes).map_err(&fail)?;
     let gltf = gltf::Gltf::from_slice_without_validation(bytes)
         .map_err(|e| fail(format!("not valid glTF: {e}")))?;
     validate(gltf.document.as_json()).map_err(&fail)?;
@@ -102,6 +103,28 @@ pub fn load_gltf_bytes(
         return Err(fail("its scene has no triangles".into()));
     }
     Ok(loader.out)
+}
+
+/// A GLB's 12-byte header, checked before the crate reads it: found by fuzz/gltf, gltf 1.4.1
+/// computes `header.length − 12` unchecked (an overflow panic with overflow checks on, for a
+/// declared length below 12).
+fn check_glb_header(bytes: &[u8]) -> std::result::Result<(), String> {
+    if !bytes.starts_with(b"glTF") {
+        return Ok(());
+    }
+    let Some(len) = bytes.get(8..12) else {
+        return Err(format!(
+            "not valid glTF: a GLB of {} bytes, shorter than its 12-byte header",
+            bytes.len()
+        ));
+    };
+    let len = u32::from_le_bytes(len.try_into().expect("4 bytes"));
+    if len < 12 {
+        return Err(format!(
+            "not valid glTF: the GLB header gives a length of {len} bytes, less than the header"
+        ));
+    }
+    Ok(())
 }
 
 /// The crate's validation (`Gltf::from_slice` runs the same), after the one check it relies on
