@@ -334,11 +334,11 @@ fn non_utf8_paths() {
     let out = t.file(std::ffi::OsStr::from_bytes(b"out\xfe.png"));
     small(&scene).unwrap().save_png(&out, false).unwrap();
     assert!(out.exists());
-    // A non-UTF-8 extension is neither .obj nor .toml.
+    // A non-UTF-8 extension is none of .obj, .gltf, .glb, .toml.
     let odd = t.file(std::ffi::OsStr::from_bytes(b"mesh.ob\xff"));
     let e = Scene::load(&odd).unwrap_err().to_string();
     assert!(
-        e.contains("expected an .obj mesh or a .toml scene file"),
+        e.contains("expected an .obj or .gltf/.glb mesh or a .toml scene file"),
         "{e}"
     );
 }
