@@ -561,23 +561,34 @@ fn plane_block<S: Shader, A: Isa, const FULL: bool, const DEFER: bool>(
             }
             let y = (py - oy) as usize & (TILE as usize - 1);
             let col = (rect.bx - ox) as usize & (TILE as usize - LANES);
-            let mut comps = [[0.0; LANES]; MAX_COMPONENTS];
-            // A cut-out shader's test needs the varyings before the depth test.
-            let cuts = shader.cuts();
-            if cuts {
-                plane_varyings(isa, pl, &nc, qs, &mut comps[..n]);
-                cover = shader.keep(isa, Lanes::new(&comps[..n]), &tri.face, cover);
+            // A cut-out shader's test needs the varyings before the depth test; any other
+            // shader's `cuts()` is a constant `false`, so its rows compute them after the
+            // test, only for rows that pass, as before cut-outs existed.
+            let cut = if shader.cuts() {
+                let mut c = [[0.0; LANES]; MAX_COMPONENTS];
+                plane_varyings(isa, pl, &nc, qs, &mut c[..n]);
+                cover = shader.keep(isa, Lanes::new(&c[..n]), &tri.face, cover);
                 if cover == 0 {
                     break 'row;
                 }
-            }
+                Some(c)
+            } else {
+                None
+            };
             let pass = depth_row(isa, tile, state, y, col, z, cover);
             if pass == 0 {
                 break 'row;
             }
-            if !cuts {
-                plane_varyings(isa, pl, &nc, qs, &mut comps[..n]);
-            }
+            // A `match`, not `unwrap_or_else`: a closure would not be compiled with the
+            // instruction-set clone's target features.
+            let comps = match cut {
+                Some(c) => c,
+                None => {
+                    let mut c = [[0.0; LANES]; MAX_COMPONENTS];
+                    plane_varyings(isa, pl, &nc, qs, &mut c[..n]);
+                    c
+                }
+            };
             let at = [y, col];
             emit::<S, A, DEFER>(
                 isa,
@@ -685,23 +696,31 @@ fn block<S: Shader, A: Isa, const FULL: bool, const DEFER: bool>(
         let y = (py - oy) as usize & (TILE as usize - 1);
         let col = (rect.bx - ox) as usize & (TILE as usize - LANES);
         let n = S::Varyings::COMPONENTS;
-        let mut comps = [[0.0; LANES]; MAX_COMPONENTS];
-        // A cut-out shader's test needs the varyings before the depth test.
-        let cuts = shader.cuts();
-        if cuts {
-            interpolate(isa, tri, &l, &mut comps[..n]);
-            cover = shader.keep(isa, Lanes::new(&comps[..n]), &tri.face, cover);
+        // As in `plane_block`: a cut-out shader's varyings before the depth test, any other's
+        // after it.
+        let cut = if shader.cuts() {
+            let mut c = [[0.0; LANES]; MAX_COMPONENTS];
+            interpolate(isa, tri, &l, &mut c[..n]);
+            cover = shader.keep(isa, Lanes::new(&c[..n]), &tri.face, cover);
             if cover == 0 {
                 continue;
             }
-        }
+            Some(c)
+        } else {
+            None
+        };
         let pass = depth_row(isa, tile, state, y, col, z, cover);
         if pass == 0 {
             continue;
         }
-        if !cuts {
-            interpolate(isa, tri, &l, &mut comps[..n]);
-        }
+        let comps = match cut {
+            Some(c) => c,
+            None => {
+                let mut c = [[0.0; LANES]; MAX_COMPONENTS];
+                interpolate(isa, tri, &l, &mut c[..n]);
+                c
+            }
+        };
         emit::<S, A, DEFER>(
             isa,
             shader,
