@@ -34,6 +34,11 @@ pub fn obj(data: &[u8]) {
     let Ok(scene) = Scene::around(objects) else {
         return;
     };
+    render_small(&scene);
+}
+
+/// A 32×32 render at every fixed frequency: any error is fine, a wrong-sized image is not.
+fn render_small(scene: &Scene) {
     for f in Frequency::ALL {
         let opts = RenderOptions {
             width: 32,
@@ -41,7 +46,7 @@ pub fn obj(data: &[u8]) {
             shading: Some(f),
             ..Default::default()
         };
-        if let Ok(img) = illume::render(&scene, &opts) {
+        if let Ok(img) = illume::render(scene, &opts) {
             assert_eq!(img.pixels.len(), 32 * 32);
             assert_eq!(img.to_rgb8(false).len(), 32 * 32 * 3);
         }
@@ -61,17 +66,7 @@ pub fn gltf(data: &[u8]) {
     let Ok(scene) = Scene::from_gltf(g) else {
         return;
     };
-    for f in Frequency::ALL {
-        let opts = RenderOptions {
-            width: 32,
-            height: 32,
-            shading: Some(f),
-            ..Default::default()
-        };
-        if let Ok(img) = illume::render(&scene, &opts) {
-            assert_eq!(img.pixels.len(), 32 * 32);
-        }
-    }
+    render_small(&scene);
 }
 
 /// Clip-space positions straight through; each fragment is 1 (`count`, for additive coverage
